@@ -31,6 +31,39 @@ pub struct InnerSolution {
     pub used_qp: bool,
     /// `false` when clarabel reported infeasibility or failure.
     pub ok: bool,
+    /// Why it failed, where `ok` is `false`.
+    pub failure: Option<Failure>,
+}
+
+/// Why an inner solve gave no answer. Each of clarabel's outcomes keeps its
+/// own name, so the status can say which it was (`docs/inverse.md`, "Statuses").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// A matrix entry or measured value is not finite.
+    NonFinite,
+    /// No inner block satisfies the bounds and constraints here (clarabel:
+    /// primal or dual infeasible, or no admissible point after the SQP).
+    Infeasible,
+    /// clarabel stopped without a solution: its status, by name.
+    Solver(&'static str),
+}
+
+impl Failure {
+    fn of(status: SolverStatus) -> Self {
+        match status {
+            SolverStatus::PrimalInfeasible
+            | SolverStatus::DualInfeasible
+            | SolverStatus::AlmostPrimalInfeasible
+            | SolverStatus::AlmostDualInfeasible => Failure::Infeasible,
+            SolverStatus::MaxIterations => Failure::Solver("clarabel: iteration limit"),
+            SolverStatus::MaxTime => Failure::Solver("clarabel: time limit"),
+            SolverStatus::NumericalError => Failure::Solver("clarabel: numerical error"),
+            SolverStatus::InsufficientProgress => {
+                Failure::Solver("clarabel: insufficient progress")
+            }
+            _ => Failure::Solver("clarabel: no solution"),
+        }
+    }
 }
 
 /// Least squares `min ‖M x − r‖` by SVD (minimum-norm where rank-deficient).
@@ -64,7 +97,12 @@ fn equality_least_squares(
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
-fn feasible(q: &DVector<f64>, bounds: &[Param], constraints: &[InnerConstraint]) -> bool {
+/// Whether `q` lies within the bounds and satisfies every row (tolerance 1e-9 relative).
+pub(crate) fn feasible(
+    q: &DVector<f64>,
+    bounds: &[Param],
+    constraints: &[InnerConstraint],
+) -> bool {
     let tol = |h: f64| 1e-9 * (1.0 + h.abs());
     q.iter()
         .zip(bounds)
@@ -107,16 +145,17 @@ pub fn solve(
     let chi2_of = |q: &DVector<f64>| ((a * q + c - y).component_div(sigma)).norm_squared();
     let unscale =
         |x: &DVector<f64>| DVector::from_iterator(k, x.iter().zip(&scale).map(|(x, s)| x * s));
-    let failed = |q: DVector<f64>| InnerSolution {
+    let failed = |q: DVector<f64>, why: Failure| InnerSolution {
         chi2: f64::INFINITY,
         q,
         active: vec![false; k],
         active_constraints: vec![false; nc],
         used_qp: true,
         ok: false,
+        failure: Some(why),
     };
     if m.iter().chain(r.iter()).any(|v| !v.is_finite()) {
-        return failed(DVector::zeros(k));
+        return failed(DVector::zeros(k), Failure::NonFinite);
     }
 
     let q = unscale(&least_squares(&m, &r));
@@ -129,6 +168,7 @@ pub fn solve(
             active_constraints: vec![false; nc],
             used_qp: false,
             ok: true,
+            failure: None,
         };
     }
 
@@ -176,6 +216,7 @@ pub fn solve(
                     active_constraints,
                     used_qp: true,
                     ok: true,
+                    failure: None,
                 };
             }
         }
@@ -229,15 +270,12 @@ pub fn solve(
     let cones = [NonnegativeConeT(rhs.len())];
     let f: Vec<f64> = f.iter().copied().collect();
     let Ok(mut solver) = DefaultSolver::new(&p_csc, &f, &a_csc, &rhs, &cones, settings) else {
-        return failed(q);
+        return failed(q, Failure::Solver("clarabel: setup failed"));
     };
     solver.solve();
-    let ok = matches!(
-        solver.solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    );
-    if !ok {
-        return failed(q);
+    let status = solver.solution.status;
+    if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        return failed(q, Failure::of(status));
     }
     let x = DVector::from_vec(solver.solution.x.clone());
     let mut q = unscale(&x);
@@ -324,6 +362,7 @@ pub fn solve(
         active_constraints,
         used_qp: true,
         ok: true,
+        failure: None,
     }
 }
 

@@ -10,6 +10,7 @@
 //! - [`uncertainty`]: linearised covariance and identifiability at the optimum;
 //! - [`result`]: the outcome with its [`Status`].
 
+pub mod audit;
 pub mod evidence;
 pub mod inner;
 pub mod model;

@@ -9,6 +9,7 @@
 
 use rayon::prelude::*;
 
+use super::audit;
 use super::outer;
 use super::problem::{ParamKind, Problem, State};
 use super::settings::Settings;
@@ -144,7 +145,10 @@ pub fn run(
             progress();
             Sample {
                 index: k,
-                ok: search.inner.ok && search.inner.chi2.is_finite(),
+                // A refit that breaks a constraint is no sample of the answer.
+                ok: search.inner.ok
+                    && search.inner.chi2.is_finite()
+                    && audit::check(&p, &search.outer, search.inner.q.as_slice(), &s).is_empty(),
                 chi2: search.inner.chi2,
                 values: values(&p, &s, &reference),
             }

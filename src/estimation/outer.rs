@@ -237,6 +237,7 @@ impl OuterCost<'_> {
             });
             near.then(|| q.clone())
         });
+        let warm_started = warm.is_some();
         let mut sol = match warm {
             Some(q) => InnerSolution {
                 q,
@@ -245,6 +246,7 @@ impl OuterCost<'_> {
                 active_constraints: vec![false; constraints.len()],
                 used_qp: false,
                 ok: true,
+                failure: None,
             },
             None => {
                 let sol = inner::solve(&a_aug, &c_aug, &y_aug, &s_aug, &p.inner, constraints);
@@ -326,6 +328,28 @@ impl OuterCost<'_> {
             }
         }
         sol.chi2 = chi2;
+        // The answer must keep every bound and linear row, and with `energy`
+        // the energy balance: a warm start from another outer point, or a
+        // step that failed, can leave a point that does not. Retry from the
+        // cold start once; otherwise this outer point has no admissible inner
+        // block (the search moves on).
+        if !chi2.is_finite() {
+            sol.ok = false;
+            sol.failure = Some(inner::Failure::NonFinite);
+            return sol;
+        }
+        let admissible = inner::feasible(&sol.q, &p.inner, constraints)
+            && (!energy || balance(&sol.q) >= -tol(&sol.q));
+        if !admissible {
+            if warm_started {
+                self.last.borrow_mut().take();
+                return self.gauss_newton(outer, a, c, constraints, energy);
+            }
+            sol.ok = false;
+            sol.failure = Some(inner::Failure::Infeasible);
+            sol.chi2 = f64::INFINITY;
+            return sol;
+        }
         if sol.ok && chi2.is_finite() {
             *self.last.borrow_mut() = Some((outer.to_vec(), sol.q.clone()));
         }

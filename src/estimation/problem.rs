@@ -415,9 +415,15 @@ impl Problem {
         let mut inner = Vec::new();
         for (i, v) in case.vehicles.iter().enumerate() {
             match v.heading {
-                Quantity::Known(h) => fixed.headings[i] = h,
+                Quantity::Known(h) => fixed.headings[i] = wrap(h),
                 Quantity::Bounded { min, max } if min == max => fixed.headings[i] = min,
                 Quantity::Bounded { min, max } => {
+                    // Headings are angles: a window and the same window
+                    // turned by whole turns are one problem. Shift it so its
+                    // midpoint lies in (−π, π] (docs/conventions.md, "Heading").
+                    let mid = 0.5 * (min + max);
+                    let shift = wrap(mid) - mid;
+                    let (min, max) = (min + shift, max + shift);
                     fixed.headings[i] = 0.5 * (min + max);
                     outer.push(Param {
                         kind: ParamKind::Heading(i),

@@ -7,6 +7,7 @@
 use argmin::core::{CostFunction, Error, Executor};
 use argmin::solver::brent::BrentRoot;
 
+use super::audit;
 use super::outer::{self, Search};
 use super::problem::{ParamKind, Problem};
 use super::settings::Settings;
@@ -66,7 +67,15 @@ impl Held<'_> {
             })
             .collect();
         let s = outer::refine(&p, self.settings, &start);
-        let chi2 = if s.inner.ok {
+        let admissible = s.inner.ok
+            && audit::check(
+                &p,
+                &s.outer,
+                s.inner.q.as_slice(),
+                &p.state(&s.outer, s.inner.q.as_slice()),
+            )
+            .is_empty();
+        let chi2 = if admissible {
             s.inner.chi2
         } else {
             f64::INFINITY

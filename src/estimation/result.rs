@@ -2,6 +2,7 @@
 
 use nalgebra::Vector3;
 
+use super::audit;
 use super::montecarlo::MonteCarlo;
 use super::outer::{Counters, Search};
 use super::problem::{ConstraintKind, ParamKind, Problem, State, Unused};
@@ -28,6 +29,18 @@ pub enum Status {
     Infeasible,
     /// The search stopped on its iteration limit while still improving.
     IterationLimit,
+    /// The answer breaks a constraint of the problem (a bound, restitution,
+    /// energy, friction): found by the final audit, which checks the answer
+    /// independently of the solver's path (`docs/inverse.md`, "Audit").
+    ConstraintViolated,
+    /// A number of the answer (χ², its p-value, an estimate, a σ) is not
+    /// finite, or the convex solver failed numerically.
+    NumericalFailure,
+    /// A bound or inequality constraint, not the data, decides a speed or
+    /// heading: the data leave it free across the constraint, so the answer
+    /// is the range the constraint allows, not a point ± σ
+    /// (`docs/uncertainty.md`, "At a bound").
+    BoundLimited,
 }
 
 impl Status {
@@ -39,6 +52,9 @@ impl Status {
             Status::ModelRejected => "model rejected",
             Status::Infeasible => "infeasible",
             Status::IterationLimit => "iteration limit",
+            Status::ConstraintViolated => "constraint violated",
+            Status::NumericalFailure => "numerical failure",
+            Status::BoundLimited => "limited by a bound",
         }
     }
 
@@ -555,8 +571,21 @@ pub fn assemble(
         .null_direction
         .as_ref()
         .map(|d| describe_direction(problem, d));
-    let (status, status_detail) = if !search.inner.ok {
-        (Status::Infeasible, "no speeds and impulse within the bounds could be found (the convex inner problem failed)".to_string())
+    let (mut status, mut status_detail) = if !search.inner.ok {
+        match search.inner.failure {
+            Some(super::inner::Failure::NonFinite) => (
+                Status::NumericalFailure,
+                "the fit's χ² or predictions are not finite numbers anywhere the search looked: an input or measurement is out of the range the model can evaluate".to_string(),
+            ),
+            Some(super::inner::Failure::Solver(why)) => (
+                Status::NumericalFailure,
+                format!("the convex solver gave no solution at the best point the search found ({why})"),
+            ),
+            _ => (
+                Status::Infeasible,
+                "no point the search visited satisfies the bounds and constraints together (speeds, impulse, restitution, no energy gained)".to_string(),
+            ),
+        }
     } else if dof < 0 {
         (
             Status::NotIdentifiable,
@@ -660,6 +689,42 @@ pub fn assemble(
             "nuisance: {n}; it does not move the speeds or headings, which stay determined"
         ));
     }
+    let magnitude = est(ParamKind::Magnitude);
+    let theta = ratio(|v| v.x / v.y);
+    let theta_b = ratio(|v| v.z / v.y);
+    let azimuth = est(ParamKind::Azimuth);
+    let elevation = est(ParamKind::Elevation);
+    // The final audit, independent of the solver's path: a broken
+    // constraint or a number that is not finite never leaves as an answer.
+    if search.inner.ok {
+        let violations = audit::check(problem, &search.outer, search.inner.q.as_slice(), &state);
+        let estimates = vehicles
+            .iter()
+            .flat_map(|v| [&v.speed, &v.heading])
+            .chain([&magnitude, &azimuth, &elevation]);
+        let not_finite = !chi2.is_finite()
+            || p_value.is_some_and(|p| !p.is_finite())
+            || estimates
+                .into_iter()
+                .any(|e| !e.value.is_finite() || e.sigma.is_some_and(|s| !s.is_finite()));
+        if !violations.is_empty() {
+            status = Status::ConstraintViolated;
+            status_detail = format!(
+                "the best point found breaks a constraint of the problem, so it is no answer: {}",
+                violations
+                    .iter()
+                    .map(|v| v.to_string())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            );
+        } else if not_finite {
+            status = Status::NumericalFailure;
+            status_detail = format!(
+                "a number of the answer is not finite (χ² = {chi2:.4e}, p = {}); the data or inputs reach values the model cannot evaluate",
+                p_value.map_or("–".to_string(), |p| format!("{p:.3e}"))
+            );
+        }
+    }
     Reconstruction {
         name: case.name.clone(),
         model: problem.model.name(),
@@ -668,11 +733,11 @@ pub fn assemble(
         status_detail,
         vehicles,
         impulse: problem.impulse_on_vehicle2(&state),
-        magnitude: est(ParamKind::Magnitude),
-        theta: ratio(|v| v.x / v.y),
-        theta_b: ratio(|v| v.z / v.y),
-        azimuth: est(ParamKind::Azimuth),
-        elevation: est(ParamKind::Elevation),
+        magnitude,
+        theta,
+        theta_b,
+        azimuth,
+        elevation,
         normal_heading: problem.frame(&state).normal_heading,
         chi2,
         dof,
