@@ -283,3 +283,60 @@ fn multi_start_escapes_a_deceptive_local_minimum() {
     assert!(dh < 1e-6);
     assert!(many.counters.local_runs > one.counters.local_runs);
 }
+
+/// With the restitution fixed (data made at e = 0.2, `restitution = 0.2`
+/// given), the χ² profile of each speed re-optimises the impulse direction
+/// along the constraint: where the model is close to linear over ±2σ, the
+/// profile interval matches the linearised one, value ± 1.96 σ (Wilks), to
+/// 15 % in width. (The profile refit once moved nothing along an active
+/// restitution row and gave intervals down to 0.75 of the linear width.)
+#[test]
+fn profiles_with_a_fixed_restitution_move_the_impulse_direction() {
+    use precrash::estimation::{Uncertainty, reconstruct_with, result::CiMethod};
+    let mut g = SplitMix64::new(77);
+    let mut checked = 0;
+    while checked < 6 {
+        let setup = Setup {
+            noise: 0.05,
+            free_heading_1: true,
+            impulse_sigma: None,
+        };
+        let (mut case, _) = synthetic_with(
+            &mut g,
+            setup,
+            Extra {
+                restitution: Some(0.2),
+                ..Extra::default()
+            },
+        );
+        case.impact.restitution = Some(Restitution::Known(0.2));
+        let u = Uncertainty {
+            profiles: true,
+            ..Uncertainty::default()
+        };
+        let r = reconstruct_with(&case, &Settings::default(), &u).unwrap();
+        if r.status != Status::Converged {
+            continue;
+        }
+        checked += 1;
+        for v in &r.vehicles {
+            let sigma = v.speed.sigma.expect("a determined speed has σ");
+            let prof = v
+                .speed
+                .intervals
+                .iter()
+                .find(|i| i.method == CiMethod::Profile)
+                .expect("profile interval");
+            let ratio = (prof.hi - prof.lo) / (2.0 * 1.96 * sigma);
+            assert!(
+                (0.85..=1.18).contains(&ratio),
+                "{}: profile [{}, {}] vs linear {} ± {}: width ratio {ratio}",
+                v.label,
+                prof.lo,
+                prof.hi,
+                v.speed.value,
+                1.96 * sigma
+            );
+        }
+    }
+}

@@ -38,6 +38,22 @@ pub fn reconstruct(case: &Case, settings: &Settings) -> Result<Reconstruction, C
     reconstruct_with(case, settings, &Uncertainty::default())
 }
 
+/// Width ratio beyond which the linearised and profile intervals of a speed
+/// are said to disagree; the ± is then withheld (`docs/uncertainty.md`).
+pub const PROFILE_DISAGREEMENT: f64 = 2.0;
+
+/// The factor by which `e`'s linear interval and the profile `iv` differ in
+/// width, where it exceeds [`PROFILE_DISAGREEMENT`].
+fn disagreement(e: &result::Estimate, iv: &result::Interval) -> Option<f64> {
+    let sigma = e.sigma?;
+    let (linear, prof) = (2.0 * 1.96 * sigma, iv.hi - iv.lo);
+    if !(linear > 0.0 && prof > 0.0) {
+        return None;
+    }
+    let w = (prof / linear).max(linear / prof);
+    (w > PROFILE_DISAGREEMENT).then_some(w)
+}
+
 /// What uncertainty analysis to run beyond the linearised one.
 #[derive(Default)]
 pub struct Uncertainty<'a> {
@@ -62,7 +78,9 @@ pub fn reconstruct_with(
     if matches!(r.status, Status::NotIdentifiable | Status::Infeasible) {
         return Ok(r);
     }
-    if u.profiles {
+    // A speed limited by a bound has no ± : its profile range is the answer,
+    // so the profiles run whether asked for or not.
+    if u.profiles || r.status == Status::BoundLimited {
         let mut targets: Vec<(profile::Target, Option<f64>)> = problem
             .inner
             .iter()
@@ -94,7 +112,21 @@ pub fn reconstruct_with(
                     };
                     match t {
                         profile::Target::Param(problem::ParamKind::Speed(i)) => {
-                            r.vehicles[i].speed.intervals.push(iv)
+                            let e = &mut r.vehicles[i].speed;
+                            if let Some(w) = disagreement(e, &iv) {
+                                r.warnings.push(format!(
+                                    "speed {} ({}): the linearised 95 % interval [{:.3}, {:.3}] m/s and the profile [{:.3}, {:.3}] m/s differ in width by a factor {w:.1} (more than {PROFILE_DISAGREEMENT}): the model is not linear over the interval or a bound is near; the profile is the answer and no ± is given",
+                                    i + 1,
+                                    r.vehicles[i].label,
+                                    e.value - 1.96 * e.sigma.unwrap_or(0.0),
+                                    e.value + 1.96 * e.sigma.unwrap_or(0.0),
+                                    iv.lo,
+                                    iv.hi
+                                ));
+                                e.sigma = None;
+                                e.intervals.retain(|i| i.method != result::CiMethod::Linear);
+                            }
+                            e.intervals.push(iv)
                         }
                         profile::Target::Theta => r.theta.intervals.push(iv),
                         _ => {}

@@ -592,7 +592,35 @@ fn levenberg_marquardt(cost: &OuterCost, u0: &[f64], counters: &mut Counters) ->
         let r = p.residuals(&p.state(&outer, sol.q.as_slice()));
         r.iter().all(|x| x.is_finite()).then_some((r, sol))
     };
+    // Where an inner constraint holds with equality (a fixed restitution, an
+    // active bound row, the energy balance) the inner block moves along that
+    // constraint as the outer parameters move, which Kaufman's form (the
+    // inner block free in every direction) does not see: its steps then
+    // leave the impulse direction where it was and a profile point is not
+    // re-optimised. There the Jacobian is the central difference of the
+    // projected residuals themselves, each side an exact inner solve.
+    let projected = |u: &[f64]| -> Option<DVector<f64>> { solve(u).map(|(r, _)| r) };
+    let constrained = |u: &[f64], sol: &InnerSolution| -> bool {
+        sol.active_constraints.iter().any(|a| *a) || {
+            let (outer, _) = cost.to_outer(u);
+            let s = p.state(&outer, sol.q.as_slice());
+            p.energy_balance(&s)
+                .is_some_and(|e| e.abs() <= 1e-6 * (1.0 + p.energy_before(&s)))
+        }
+    };
     let jacobian = |u: &[f64], r: &DVector<f64>, sol: &InnerSolution| -> Option<DMatrix<f64>> {
+        if constrained(u, sol) {
+            let h = 1e-6;
+            let mut j = DMatrix::zeros(r.len(), d);
+            for c in 0..d {
+                let (mut a, mut b) = (u.to_vec(), u.to_vec());
+                a[c] = (u[c] + h).min(1.0);
+                b[c] = (u[c] - h).max(0.0);
+                let (ra, rb) = (projected(&a)?, projected(&b)?);
+                j.set_column(c, &((ra - rb) / (a[c] - b[c])));
+            }
+            return j.iter().all(|x| x.is_finite()).then_some(j);
+        }
         let h = 1e-7;
         let (outer, _) = cost.to_outer(u);
         let mut ju = DMatrix::zeros(r.len(), d);

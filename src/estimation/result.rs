@@ -367,6 +367,87 @@ pub fn assemble(
         settings.identifiability_ratio,
     );
 
+    // Honest at bounds (docs/uncertainty.md, "At a bound"): the covariance
+    // on the constraint surface treats an active inequality as an equality.
+    // Where the data, without the active bounds and inequalities (those the
+    // user did not set as data, like `restitution = 0`), leave a speed or
+    // heading undetermined, the bound decides it, not the data.
+    let fixed_restitution = problem.restitution_bounds.is_some_and(|(a, b)| a == b);
+    let mut deciding: Vec<String> = search
+        .active_constraints
+        .iter()
+        .filter(|(k, _)| {
+            !(fixed_restitution
+                && matches!(
+                    k,
+                    ConstraintKind::RestitutionMin(_) | ConstraintKind::RestitutionMax(_)
+                ))
+        })
+        .map(|(_, name)| name.clone())
+        .collect();
+    if search.friction_active {
+        deciding.push("the friction cone".into());
+    }
+    if search.energy_active {
+        deciding.push("no kinetic energy gained".into());
+    }
+    deciding.extend(at_bound.iter().map(|k| {
+        let p = problem
+            .outer
+            .iter()
+            .chain(&problem.inner)
+            .find(|p| p.kind == *k)
+            .expect("listed");
+        let (f, u) = param_unit_scale(*k);
+        let side = if (state.get(*k) - p.lower).abs() <= (p.upper - state.get(*k)).abs() {
+            p.lower
+        } else {
+            p.upper
+        };
+        format!(
+            "the bound {:.4} {u} of {}",
+            side * f,
+            problem.param_name(*k)
+        )
+    }));
+    let bound_limited: Option<String> = if lin.null_direction.is_none() && !deciding.is_empty() {
+        let all: Vec<ParamKind> = free.iter().chain(&at_bound).copied().collect();
+        let kept: Vec<StateFn<'_>> = kinds
+            .iter()
+            .filter(|k| {
+                fixed_restitution
+                    && matches!(
+                        k,
+                        ConstraintKind::RestitutionMin(_) | ConstraintKind::RestitutionMax(_)
+                    )
+            })
+            .map(|k| Box::new(move |st: &State| problem.constraint_value(*k, st)) as StateFn<'_>)
+            .collect();
+        let kept_refs: Vec<&dyn Fn(&State) -> f64> = kept.iter().map(|f| f.as_ref()).collect();
+        let relaxed = uncertainty::linearize(
+            problem,
+            &state,
+            &all,
+            &kept_refs,
+            &interest,
+            settings.identifiability_ratio,
+        );
+        relaxed.null_direction.map(|d| {
+            let (verb, pronoun) = if deciding.len() == 1 {
+                ("holds", "it")
+            } else {
+                ("hold", "them")
+            };
+            format!(
+                "{} {verb} at the answer, and without {pronoun} {}: the speed is limited by the bound, not by the data; its 95 % profile range is the answer, no ± is given",
+                deciding.join(" and "),
+                describe_direction(problem, &d).replacen("do not fix", "would not fix", 1)
+            )
+        })
+    } else {
+        None
+    };
+
     let outcome = problem.outcome(&state);
     let run_outs = case
         .vehicles
@@ -429,7 +510,13 @@ pub fn assemble(
             .map(|s| (s * s + sensitivity::uniform_variance(problem, &state, &lin, &[f])[0]).sqrt())
     };
     let est = |k: ParamKind| {
-        let sigma = with_uniform(lin.sigma_param(k), &|s: &State| s.get(k));
+        // Limited by a bound: the ± on the constraint surface would be
+        // contradicted by the profile, so none is given.
+        let sigma = if bound_limited.is_some() && interest.contains(&k) {
+            None
+        } else {
+            with_uniform(lin.sigma_param(k), &|s: &State| s.get(k))
+        };
         Estimate {
             value: state.get(k),
             sigma,
@@ -616,6 +703,11 @@ pub fn assemble(
             Status::IterationLimit,
             "the outer search was still improving when it reached its iteration limit".to_string(),
         )
+    } else if let Some(detail) = bound_limited
+        .as_ref()
+        .filter(|_| p_value.is_none_or(|p| p >= settings.reject_p_value))
+    {
+        (Status::BoundLimited, detail.clone())
     } else if let (Some(p), Some(w)) = (p_value, worst) {
         if p < settings.reject_p_value {
             (

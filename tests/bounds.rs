@@ -1,0 +1,111 @@
+//! Honest at bounds (`docs/uncertainty.md`, "At a bound"): where an active
+//! bound or inequality, not the data, decides a speed, the status says so,
+//! no ± is given, and the profile range is the answer.
+
+mod common;
+
+use std::path::Path;
+
+use precrash::case;
+use precrash::estimation::{Settings, Status, Uncertainty, reconstruct, reconstruct_with};
+
+/// A car into an immovable wall (10⁷ kg), its recorder's Δv = −17.9 m/s
+/// (σ 0.3) the only measurement of it, restitution free in [0, 1]. For a
+/// central impact Δv = −(1 + e) v, so the data give v = 17.9/(1 + e): any
+/// speed from 8.95 to 17.9 m/s fits exactly. By hand, the 95 % profile range
+/// ends where Δχ² = 1.96²: at e = 1, 2v = 17.9 − 1.96·0.3, v = 8.656 m/s; at
+/// e = 0, v = 17.9 + 1.96·0.3 = 18.488 m/s.
+const WALL: &str = r#"
+name = "car-into-wall-edr"
+model = "rigid3d"
+[impact]
+normal = 0.0
+[[vehicles]]
+label = "Car"
+mass = 1400.0
+inertia = [500.0, 2200.0, 2400.0]
+heading = 0.0
+speed = { min = 0.0, max = 60.0 }
+contact = [2.2, 0.0, 0.0]
+[vehicles.edr]
+delta_v = [-17.9, 0.0]
+delta_v_sigma = 0.3
+[[vehicles]]
+label = "Wall"
+mass = 1.0e7
+inertia = [1.0e8, 1.0e8, 1.0e8]
+heading = 180.0
+speed = 0.0
+contact = [0.0, 0.0, 0.0]
+[vehicles.after]
+frame = "ground"
+velocity = [0.0, 0.0, 0.0]
+velocity_sigma = 0.01
+"#;
+
+#[test]
+fn a_speed_decided_by_the_restitution_bound_is_a_range() {
+    let case = case::from_str(WALL, Path::new("wall.toml")).unwrap();
+    // Without profiles asked for, they run all the same: the range is the answer.
+    let r = reconstruct(&case, &Settings::default()).unwrap();
+    assert_eq!(r.status, Status::BoundLimited, "{}", r.status_detail);
+    assert!(!r.status.trustworthy());
+    assert!(
+        r.status_detail.contains("restitution ≤ 1"),
+        "{}",
+        r.status_detail
+    );
+    let speed = &r.vehicles[0].speed;
+    assert!(speed.sigma.is_none(), "no ± at a bound: {:?}", speed.sigma);
+    let ci = speed.ci95().expect("profile range");
+    assert!((ci.lo - 8.656).abs() < 0.01, "lower end {}", ci.lo);
+    assert!((ci.hi - 18.488).abs() < 0.01, "upper end {}", ci.hi);
+}
+
+/// The same wall with `restitution = 0` given as data: the speed is then
+/// determined (v = 17.9 m/s by hand), no bound decides it, and it converges
+/// with a ± of σ_Δv = 0.3 m/s.
+#[test]
+fn a_restitution_given_as_data_needs_no_warning() {
+    let text = WALL.replace("normal = 0.0", "normal = 0.0\nrestitution = 0.0");
+    let case = case::from_str(&text, Path::new("wall0.toml")).unwrap();
+    let r = reconstruct_with(
+        &case,
+        &Settings::default(),
+        &Uncertainty {
+            profiles: true,
+            ..Uncertainty::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.status, Status::Converged, "{}", r.status_detail);
+    let speed = &r.vehicles[0].speed;
+    assert!((speed.value - 17.9).abs() < 0.01, "{}", speed.value);
+    let sigma = speed.sigma.unwrap();
+    assert!((sigma - 0.3).abs() < 0.01, "σ {sigma}");
+}
+
+/// A collinear, central collision with contact points (so 0 ≤ e ≤ 1 holds)
+/// and no |S|: the speeds and |S| trade off until speed 2 reaches its bound
+/// 0. That bound decides the answer; it is not a point ± σ.
+#[test]
+fn a_collinear_case_at_a_speed_bound_is_not_converged() {
+    let text = common::COLLINEAR.replace(
+        "heading = 0.0\n",
+        "heading = 0.0\ncontact = [2.0, 0.0, 0.0]\n",
+    );
+    let text = text.replace(
+        "heading = 180.0\n",
+        "heading = 180.0\ncontact = [2.0, 0.0, 0.0]\n",
+    );
+    assert_eq!(text.matches("contact").count(), 2);
+    let case = case::from_str(&text, Path::new("collinear.toml")).unwrap();
+    let r = reconstruct(&case, &Settings::default()).unwrap();
+    assert!(
+        matches!(r.status, Status::BoundLimited | Status::NotIdentifiable),
+        "{:?}: {}",
+        r.status,
+        r.status_detail
+    );
+    assert!(r.vehicles.iter().all(|v| v.speed.sigma.is_none()));
+}
