@@ -180,7 +180,7 @@ fn seed_report_carries_the_exact_input_its_hash_and_the_version() {
     // The description's quotes are escaped, not raw.
     assert!(html[start..end].contains("&quot;35300 N&quot;"));
     let bytes = std::fs::read(SEED).unwrap();
-    let hash = precrash::report::sha256::hex(&bytes);
+    let hash = precrash::report::html::sha256_hex(&bytes);
     assert!(html.contains(&hash), "SHA-256 {hash}");
     assert!(html.contains(&format!("{} bytes", bytes.len())));
     assert!(html.contains(&format!("precrash {}", env!("CARGO_PKG_VERSION"))));

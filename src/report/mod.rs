@@ -14,8 +14,6 @@ pub mod html;
 pub mod json;
 /// The χ² profile over θ.
 pub mod profile;
-/// SHA-256 of the case file (FIPS 180-4).
-pub mod sha256;
 /// The plan-view sketch at impact.
 pub mod sketch;
 /// Human-readable tables.
