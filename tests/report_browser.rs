@@ -1,221 +1,10 @@
 //! The report rendered by a real browser: `.ci/run` renders the report of
 //! `cases/seed-table1.toml` with headless Chromium to a PNG and points
-//! `PRECRASH_BROWSER_PNG` at it. This test decodes that PNG (a small
-//! inflate and PNG reader below, RFC 1950/1951 and the PNG specification,
-//! checked on streams made by zlib) and checks that the page rendered: not
-//! blank, text drawn, and the sketch's two vehicle fills and the status box
-//! present in their exact colours. Without the variable it says it skipped.
-
-/// LSB-first bit reader over a DEFLATE stream (RFC 1951 § 3.1.1).
-struct Bits<'a> {
-    data: &'a [u8],
-    pos: usize,
-    bit: u32,
-}
-
-impl Bits<'_> {
-    fn bit(&mut self) -> Result<u32, String> {
-        let byte = *self
-            .data
-            .get(self.pos)
-            .ok_or("deflate: stream ends early")?;
-        let b = (byte as u32 >> self.bit) & 1;
-        self.bit += 1;
-        if self.bit == 8 {
-            self.bit = 0;
-            self.pos += 1;
-        }
-        Ok(b)
-    }
-
-    fn bits(&mut self, n: u32) -> Result<u32, String> {
-        let mut v = 0;
-        for i in 0..n {
-            v |= self.bit()? << i;
-        }
-        Ok(v)
-    }
-}
-
-/// A canonical Huffman code: how many codes of each length, and the symbols
-/// in code order (RFC 1951 § 3.2.2), decoded as zlib's `puff.c` does.
-struct Huffman {
-    counts: [u16; 16],
-    symbols: Vec<u16>,
-}
-
-impl Huffman {
-    fn new(lengths: &[u8]) -> Self {
-        let mut counts = [0u16; 16];
-        for &l in lengths {
-            counts[l as usize] += 1;
-        }
-        counts[0] = 0;
-        let mut offsets = [0u16; 16];
-        for l in 1..16 {
-            offsets[l] = offsets[l - 1] + counts[l - 1];
-        }
-        let mut symbols = vec![0u16; lengths.len()];
-        for (s, &l) in lengths.iter().enumerate() {
-            if l != 0 {
-                symbols[offsets[l as usize] as usize] = s as u16;
-                offsets[l as usize] += 1;
-            }
-        }
-        Self { counts, symbols }
-    }
-
-    fn decode(&self, b: &mut Bits<'_>) -> Result<u16, String> {
-        let (mut code, mut first, mut index) = (0i32, 0i32, 0i32);
-        for len in 1..16 {
-            code |= b.bit()? as i32;
-            let count = self.counts[len] as i32;
-            if code - count < first {
-                return Ok(self.symbols[(index + (code - first)) as usize]);
-            }
-            index += count;
-            first += count;
-            first <<= 1;
-            code <<= 1;
-        }
-        Err("deflate: invalid Huffman code".into())
-    }
-}
-
-const LEN_BASE: [u16; 29] = [
-    3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131,
-    163, 195, 227, 258,
-];
-const LEN_EXTRA: [u8; 29] = [
-    0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
-];
-const DIST_BASE: [u16; 30] = [
-    1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537,
-    2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577,
-];
-const DIST_EXTRA: [u8; 30] = [
-    0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13,
-    13,
-];
-
-fn codes(b: &mut Bits<'_>, out: &mut Vec<u8>, lit: &Huffman, dist: &Huffman) -> Result<(), String> {
-    loop {
-        let sym = lit.decode(b)? as usize;
-        match sym {
-            0..=255 => out.push(sym as u8),
-            256 => return Ok(()),
-            257..=285 => {
-                let k = sym - 257;
-                let len = LEN_BASE[k] as usize + b.bits(LEN_EXTRA[k] as u32)? as usize;
-                let d = dist.decode(b)? as usize;
-                if d >= 30 {
-                    return Err("deflate: bad distance code".into());
-                }
-                let back = DIST_BASE[d] as usize + b.bits(DIST_EXTRA[d] as u32)? as usize;
-                if back > out.len() {
-                    return Err("deflate: distance before the start".into());
-                }
-                let start = out.len() - back;
-                for i in 0..len {
-                    out.push(out[start + i]);
-                }
-            }
-            _ => return Err("deflate: bad length code".into()),
-        }
-    }
-}
-
-/// Inflates a zlib stream (RFC 1950) and checks its Adler-32.
-fn inflate(z: &[u8]) -> Result<Vec<u8>, String> {
-    if z.len() < 6 || z[0] & 0x0f != 8 || (u16::from(z[0]) << 8 | u16::from(z[1])) % 31 != 0 {
-        return Err("zlib: bad header".into());
-    }
-    let mut b = Bits {
-        data: &z[2..],
-        pos: 0,
-        bit: 0,
-    };
-    let mut out = Vec::new();
-    loop {
-        let last = b.bit()?;
-        match b.bits(2)? {
-            0 => {
-                if b.bit != 0 {
-                    b.bit = 0;
-                    b.pos += 1;
-                }
-                let d = b.data;
-                let p = b.pos;
-                if p + 4 > d.len() {
-                    return Err("deflate: stored block header cut".into());
-                }
-                let len = u16::from_le_bytes([d[p], d[p + 1]]) as usize;
-                let nlen = u16::from_le_bytes([d[p + 2], d[p + 3]]) as usize;
-                if len != !nlen & 0xffff || p + 4 + len > d.len() {
-                    return Err("deflate: bad stored block".into());
-                }
-                out.extend_from_slice(&d[p + 4..p + 4 + len]);
-                b.pos = p + 4 + len;
-            }
-            1 => {
-                let mut l = [8u8; 288];
-                l[144..256].fill(9);
-                l[256..280].fill(7);
-                let lit = Huffman::new(&l);
-                let dist = Huffman::new(&[5u8; 30]);
-                codes(&mut b, &mut out, &lit, &dist)?;
-            }
-            2 => {
-                let nlen = b.bits(5)? as usize + 257;
-                let ndist = b.bits(5)? as usize + 1;
-                let ncode = b.bits(4)? as usize + 4;
-                const ORDER: [usize; 19] = [
-                    16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15,
-                ];
-                let mut cl = [0u8; 19];
-                for &o in ORDER.iter().take(ncode) {
-                    cl[o] = b.bits(3)? as u8;
-                }
-                let clh = Huffman::new(&cl);
-                let mut lengths = Vec::with_capacity(nlen + ndist);
-                while lengths.len() < nlen + ndist {
-                    let sym = clh.decode(&mut b)?;
-                    let (value, repeat) = match sym {
-                        0..=15 => (sym as u8, 1),
-                        16 => (
-                            *lengths.last().ok_or("deflate: repeat with no length")?,
-                            3 + b.bits(2)? as usize,
-                        ),
-                        17 => (0, 3 + b.bits(3)? as usize),
-                        _ => (0, 11 + b.bits(7)? as usize),
-                    };
-                    lengths.extend(std::iter::repeat_n(value, repeat));
-                }
-                if lengths.len() != nlen + ndist {
-                    return Err("deflate: code lengths overrun".into());
-                }
-                let lit = Huffman::new(&lengths[..nlen]);
-                let dist = Huffman::new(&lengths[nlen..]);
-                codes(&mut b, &mut out, &lit, &dist)?;
-            }
-            _ => return Err("deflate: reserved block type".into()),
-        }
-        if last == 1 {
-            break;
-        }
-    }
-    let p = b.pos + usize::from(b.bit != 0) + 2;
-    let stored = z.get(p..p + 4).ok_or("zlib: no Adler-32")?;
-    let (mut s1, mut s2) = (1u32, 0u32);
-    for &x in &out {
-        s1 = (s1 + x as u32) % 65521;
-        s2 = (s2 + s1) % 65521;
-    }
-    if u32::from_be_bytes([stored[0], stored[1], stored[2], stored[3]]) != (s2 << 16 | s1) {
-        return Err("zlib: Adler-32 mismatch".into());
-    }
-    Ok(out)
-}
+//! `PRECRASH_BROWSER_PNG` at it. This test decodes that PNG (with the `png`
+//! crate, checked here on a PNG made by Python and on PNGs it encodes) and
+//! checks that the page rendered: not blank, text drawn, and the sketch's two
+//! vehicle fills and the status box present in their exact colours. Without
+//! the variable it says it skipped.
 
 /// An 8-bit RGB image.
 struct Image {
@@ -224,75 +13,58 @@ struct Image {
     rgb: Vec<[u8; 3]>,
 }
 
-/// Decodes an 8-bit, non-interlaced RGB or RGBA PNG (alpha dropped).
+/// Decodes an 8-bit RGB or RGBA PNG (alpha dropped; the crate undoes the
+/// filters and any interlacing).
 fn decode_png(png: &[u8]) -> Result<Image, String> {
-    if !png.starts_with(b"\x89PNG\r\n\x1a\n") {
-        return Err("not a PNG".into());
-    }
-    let (mut pos, mut idat) = (8, Vec::new());
-    let (mut width, mut height, mut channels) = (0usize, 0usize, 0usize);
-    while pos + 8 <= png.len() {
-        let n = u32::from_be_bytes(png[pos..pos + 4].try_into().unwrap()) as usize;
-        let kind = &png[pos + 4..pos + 8];
-        let body = png.get(pos + 8..pos + 8 + n).ok_or("PNG: chunk cut")?;
-        match kind {
-            b"IHDR" => {
-                width = u32::from_be_bytes(body[0..4].try_into().unwrap()) as usize;
-                height = u32::from_be_bytes(body[4..8].try_into().unwrap()) as usize;
-                let (depth, colour, interlace) = (body[8], body[9], body[12]);
-                channels = match colour {
-                    2 => 3,
-                    6 => 4,
-                    _ => return Err(format!("PNG: colour type {colour} not read here")),
-                };
-                if depth != 8 || interlace != 0 {
-                    return Err("PNG: only 8-bit, non-interlaced".into());
-                }
-            }
-            b"IDAT" => idat.extend_from_slice(body),
-            b"IEND" => break,
-            _ => {}
-        }
-        pos += 12 + n;
-    }
-    let raw = inflate(&idat)?;
-    let stride = width * channels;
-    if raw.len() != height * (stride + 1) {
-        return Err(format!("PNG: {} bytes for {width}×{height}", raw.len()));
-    }
-    let mut prev = vec![0u8; stride];
-    let mut rgb = Vec::with_capacity(width * height);
-    for y in 0..height {
-        let row = &raw[y * (stride + 1)..(y + 1) * (stride + 1)];
-        let mut line = row[1..].to_vec();
-        for i in 0..stride {
-            let a = if i >= channels { line[i - channels] } else { 0 } as i16;
-            let b = prev[i] as i16;
-            let c = if i >= channels { prev[i - channels] } else { 0 } as i16;
-            let predictor = match row[0] {
-                0 => 0,
-                1 => a,
-                2 => b,
-                3 => (a + b) / 2,
-                4 => {
-                    let p = a + b - c;
-                    let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
-                    if pa <= pb && pa <= pc {
-                        a
-                    } else if pb <= pc {
-                        b
-                    } else {
-                        c
-                    }
-                }
-                f => return Err(format!("PNG: filter {f}")),
-            };
-            line[i] = line[i].wrapping_add(predictor as u8);
-        }
-        rgb.extend(line.chunks_exact(channels).map(|p| [p[0], p[1], p[2]]));
-        prev = line;
+    let mut reader = png::Decoder::new(std::io::Cursor::new(png))
+        .read_info()
+        .map_err(|e| format!("PNG: {e}"))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or("PNG: the image is too large")?;
+    let mut buf = vec![0u8; size];
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| format!("PNG: {e}"))?;
+    let channels = match (info.color_type, info.bit_depth) {
+        (png::ColorType::Rgb, png::BitDepth::Eight) => 3,
+        (png::ColorType::Rgba, png::BitDepth::Eight) => 4,
+        (c, d) => return Err(format!("PNG: {c:?} at {d:?} not read here")),
+    };
+    let (width, height) = (info.width as usize, info.height as usize);
+    let rgb = buf[..info.buffer_size()]
+        .chunks_exact(info.line_size)
+        .flat_map(|line| line[..width * channels].chunks_exact(channels))
+        .map(|p| [p[0], p[1], p[2]])
+        .collect::<Vec<_>>();
+    if rgb.len() != width * height {
+        return Err(format!("PNG: {} pixels for {width}×{height}", rgb.len()));
     }
     Ok(Image { width, height, rgb })
+}
+
+/// A `width`×`height` PNG of `pixels` (RGB or RGBA by `channels`), encoded
+/// by the `png` crate with `filter`.
+fn encode_png(
+    width: u32,
+    height: u32,
+    channels: usize,
+    pixels: &[u8],
+    filter: png::Filter,
+) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut e = png::Encoder::new(&mut out, width, height);
+    e.set_color(if channels == 3 {
+        png::ColorType::Rgb
+    } else {
+        png::ColorType::Rgba
+    });
+    e.set_depth(png::BitDepth::Eight);
+    e.set_filter(filter);
+    let mut w = e.write_header().unwrap();
+    w.write_image_data(pixels).unwrap();
+    w.finish().unwrap();
+    out
 }
 
 fn hex(s: &str) -> Vec<u8> {
@@ -303,38 +75,52 @@ fn hex(s: &str) -> Vec<u8> {
 }
 
 #[test]
-fn inflate_reads_zlibs_three_block_types() {
-    // Made by Python's zlib: level 0 (a stored block), a short string at
-    // level 9 (fixed Huffman codes), a longer text (dynamic codes).
-    assert_eq!(
-        inflate(&hex("7801010800f7ff70726563726173680f2c0359")).unwrap(),
-        b"precrash"
-    );
-    assert_eq!(
-        inflate(&hex("78da4b4c4a4e44450a0545a9c94589c519700600fd560dd5")).unwrap(),
-        b"abcabcabcabcabcabc precrash precrash"
-    );
-    let text: String = (0..40)
-        .map(|i| {
-            format!(
-                "The impulse S acts at O along its line of action; theta = S_n/S_t. {}\n",
-                i * i % 97
-            )
-        })
-        .collect();
-    let z = hex(concat!(
-        "78daad955d0ac2301084df7b8a3d81da34bf8867f0217d2f41a20dc45468bcbf7a06bfc7101876667666e7354b",
-        "79bede75cf1225ddfa2ea9cb5552ddda43caf7594bcbb2dd7f7f656b67e96bee492e1297768c4b3fc86998ff07",
-        "1909104d8004848e25509421502664168de862118b3cb22d13621142483b02c5298411a22de2904566094c8a90",
-        "75714c5922ba18845160da85a96ee68a30ba208c0cb22f1e0923122385349d471819c4228584d133e795398c88",
-        "d323328b47eac5dae103d2b6970b"
-    ));
-    assert_eq!(inflate(&z).unwrap(), text.as_bytes());
-    // A corrupted checksum is caught.
-    let mut bad = z.clone();
-    let n = bad.len();
-    bad[n - 1] ^= 1;
-    assert!(inflate(&bad).is_err());
+fn the_decoder_reads_what_the_png_crate_encodes() {
+    // A 37×23 gradient (odd sizes: no row is a whole number of words).
+    let (w, h) = (37usize, 23usize);
+    let pixel = |x: usize, y: usize| {
+        [
+            ((x * 7 + y * 3) % 256) as u8,
+            ((x * y + 11) % 256) as u8,
+            ((255 - x * 5) % 256) as u8,
+        ]
+    };
+    for channels in [3, 4] {
+        for filter in [
+            png::Filter::NoFilter,
+            png::Filter::Sub,
+            png::Filter::Up,
+            png::Filter::Avg,
+            png::Filter::Paeth,
+            png::Filter::Adaptive,
+        ] {
+            let mut data = Vec::new();
+            for y in 0..h {
+                for x in 0..w {
+                    data.extend(pixel(x, y));
+                    if channels == 4 {
+                        data.push((x * 9 % 256) as u8);
+                    }
+                }
+            }
+            let png = encode_png(w as u32, h as u32, channels, &data, filter);
+            let what = format!("{channels} channels, {filter:?}");
+            let img = decode_png(&png).expect(&what);
+            assert_eq!((img.width, img.height), (w, h), "{what}");
+            for y in 0..h {
+                for x in 0..w {
+                    assert_eq!(img.rgb[y * w + x], pixel(x, y), "{what}: ({x}, {y})");
+                }
+            }
+            // A damaged image is an error, not a panic.
+            let mut bad = png.clone();
+            let n = bad.len();
+            bad[n - 20] ^= 0x5a;
+            assert!(decode_png(&bad).is_err(), "{what}");
+            assert!(decode_png(&png[..png.len() / 2]).is_err(), "{what}");
+        }
+    }
+    assert!(decode_png(b"GIF89a").is_err());
 }
 
 #[test]
