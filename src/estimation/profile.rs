@@ -12,7 +12,7 @@ use super::problem::{ParamKind, Problem};
 use super::settings::Settings;
 
 /// Δχ² of a 95 % interval for one parameter: the 0.95 quantile of χ²₁.
-pub const DELTA_CHI2_95: f64 = 3.841_458_820_694_124;
+pub const DELTA_CHI2_95: f64 = super::stats::DELTA_CHI2_1_95;
 
 /// What is profiled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

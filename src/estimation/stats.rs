@@ -1,90 +1,42 @@
-//! The χ² distribution's upper tail, for the fit's p-value.
+//! The χ² distribution's upper tail and quantiles, by the `statrs` crate
+//! (its regularised incomplete gamma function), for the fits' p-values and
+//! the profiles' Δχ² levels.
 //!
-//! `P(χ²_k > x) = Q(k/2, x/2)`, the regularised upper incomplete gamma
-//! function, by its series (x < a + 1) or its continued fraction (Lentz), as in
-//! Press et al., *Numerical Recipes*, 3rd ed., §6.2.
+//! A χ² that is not finite (NaN from a failed evaluation, or ∞) has no
+//! p-value: [`chi2_p_value`] returns `None`, as for zero degrees of freedom.
+//! Callers must read `None` as "not tested", never as p = 1: a NaN χ² must
+//! never pass as "not rejected".
 
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, n = 9; relative error < 1e-14).
-fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Reflection: Γ(x) Γ(1 − x) = π / sin(πx).
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let t = x + 7.5;
-    let s = C[1..]
-        .iter()
-        .enumerate()
-        .fold(C[0], |acc, (i, c)| acc + c / (x + i as f64 + 1.0));
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + s.ln()
-}
+use statrs::distribution::{ChiSquared, ContinuousCDF};
 
-/// Regularised upper incomplete gamma Q(a, x), a > 0, x ≥ 0.
-fn gamma_q(a: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 1.0;
-    }
-    let ln_pre = -x + a * x.ln() - ln_gamma(a);
-    if x < a + 1.0 {
-        // Series for P(a, x).
-        let (mut term, mut sum, mut ap) = (1.0 / a, 1.0 / a, a);
-        for _ in 0..10_000 {
-            ap += 1.0;
-            term *= x / ap;
-            sum += term;
-            if term.abs() < sum.abs() * 1e-16 {
-                break;
-            }
-        }
-        1.0 - sum * ln_pre.exp()
-    } else {
-        // Continued fraction for Q(a, x), modified Lentz.
-        let tiny = 1e-300;
-        let mut b = x + 1.0 - a;
-        let mut c = 1.0 / tiny;
-        let mut d = 1.0 / b;
-        let mut h = d;
-        for i in 1..10_000 {
-            let an = -(i as f64) * (i as f64 - a);
-            b += 2.0;
-            d = an * d + b;
-            if d.abs() < tiny {
-                d = tiny;
-            }
-            c = b + an / c;
-            if c.abs() < tiny {
-                c = tiny;
-            }
-            d = 1.0 / d;
-            let delta = d * c;
-            h *= delta;
-            if (delta - 1.0).abs() < 1e-16 {
-                break;
-            }
-        }
-        ln_pre.exp() * h
-    }
-}
+/// Δχ² of a 95 % interval for one parameter: the 0.95 quantile of χ²₁,
+/// 1.959963984540054² (checked against [`chi2_upper_quantile`] in the tests;
+/// a constant so that it can be used in `const` items).
+pub const DELTA_CHI2_1_95: f64 = 3.841_458_820_694_124;
 
 /// `P(χ²_dof > chi2)`: the probability of a χ² at least this large if the
-/// model and the σ are right. `None` for `dof == 0` (an exact fit tests nothing).
+/// model and the σ are right. `None` for `dof == 0` (an exact fit tests
+/// nothing) and for a `chi2` that is NaN or infinite (no p-value: see the
+/// module's note). A slightly negative `chi2` (round-off) counts as 0.
 pub fn chi2_p_value(chi2: f64, dof: usize) -> Option<f64> {
-    if dof == 0 {
+    if dof == 0 || !chi2.is_finite() {
         return None;
     }
-    Some(gamma_q(dof as f64 / 2.0, chi2.max(0.0) / 2.0).clamp(0.0, 1.0))
+    let d = ChiSquared::new(dof as f64).ok()?;
+    let p = d.sf(chi2.max(0.0));
+    p.is_finite().then(|| p.clamp(0.0, 1.0))
+}
+
+/// The χ² value `x` with upper tail `P(χ²_dof > x) = p`. `None` for
+/// `dof == 0` and for `p` outside (0, 1] or NaN (`statrs`' `inverse_cdf`
+/// panics outside [0, 1]; p = 0 has no finite quantile); p = 1 gives 0.
+pub fn chi2_upper_quantile(p: f64, dof: usize) -> Option<f64> {
+    if dof == 0 || !(p > 0.0 && p <= 1.0) {
+        return None;
+    }
+    let d = ChiSquared::new(dof as f64).ok()?;
+    let x = d.inverse_cdf(1.0 - p);
+    x.is_finite().then_some(x)
 }
 
 #[cfg(test)]
@@ -120,9 +72,61 @@ mod tests {
             assert!((got - (-x / 2.0f64).exp()).abs() < 1e-14, "x={x}");
         }
         assert_eq!(chi2_p_value(0.0, 3), Some(1.0));
+        assert_eq!(chi2_p_value(-1e-15, 3), Some(1.0));
         assert_eq!(chi2_p_value(1.0, 0), None);
-        // ln Γ(5) = ln 24, Γ(1/2) = √π.
-        assert!((ln_gamma(5.0) - 24f64.ln()).abs() < 1e-13);
-        assert!((ln_gamma(0.5) - std::f64::consts::PI.sqrt().ln()).abs() < 1e-13);
+        // k = 1: P = erfc(√(x/2)); erfc(1) = 0.157 299 207 050 285 1 (A&S 7.1).
+        assert!((chi2_p_value(2.0, 1).unwrap() - 0.157_299_207_050_285_1).abs() < 1e-13);
+        // k = 4: P = exp(−x/2) (1 + x/2).
+        for x in [0.5, 3.0, 12.0] {
+            let got = chi2_p_value(x, 4).unwrap();
+            assert!(
+                (got - (-x / 2.0f64).exp() * (1.0 + x / 2.0)).abs() < 1e-13,
+                "x={x}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_chi2_that_is_not_finite_has_no_p_value() {
+        // Before statrs, NaN.max(0.0) = 0 made a NaN χ² read as p = 1.
+        assert_eq!(chi2_p_value(f64::NAN, 3), None);
+        assert_eq!(chi2_p_value(f64::INFINITY, 3), None);
+        assert_eq!(chi2_p_value(f64::NEG_INFINITY, 3), None);
+    }
+
+    #[test]
+    fn quantiles_invert_the_table_values() {
+        // The same table, read the other way, to the table's 7 digits.
+        for (x, k, p) in [
+            (3.841_459, 1, 0.05),
+            (6.634_897, 1, 0.01),
+            (10.827_566, 1, 0.001),
+            (5.991_465, 2, 0.05),
+            (18.307_038, 10, 0.05),
+            (29.588_298, 10, 0.001),
+            (124.342_113, 100, 0.05),
+        ] {
+            let got = chi2_upper_quantile(p, k).unwrap();
+            assert!((got - x).abs() < 2e-6 * x, "p={p}, k={k}: {got} vs {x}");
+        }
+        // k = 2: x = −2 ln p exactly; the deep tail of the validate checks.
+        for p in [0.5, 2.699_796e-3, 5.733_031e-7] {
+            let got = chi2_upper_quantile(p, 2).unwrap();
+            assert!((got + 2.0 * p.ln()).abs() < 1e-8 * got, "p={p}: {got}");
+        }
+        assert_eq!(chi2_upper_quantile(1.0, 3), Some(0.0));
+        for p in [0.0, -0.1, 1.5, f64::NAN, f64::INFINITY] {
+            assert_eq!(chi2_upper_quantile(p, 3), None, "p={p}");
+        }
+        assert_eq!(chi2_upper_quantile(0.05, 0), None);
+    }
+
+    #[test]
+    fn the_95_percent_delta_is_the_chi2_1_quantile() {
+        // 1.959963984540054² (the two-sided 95 % normal quantile, squared).
+        assert!((DELTA_CHI2_1_95 - 1.959_963_984_540_054f64.powi(2)).abs() < 1e-14);
+        let q = chi2_upper_quantile(0.05, 1).unwrap();
+        assert!((q - DELTA_CHI2_1_95).abs() < 1e-9, "{q}");
+        assert!((chi2_p_value(DELTA_CHI2_1_95, 1).unwrap() - 0.05).abs() < 1e-14);
     }
 }

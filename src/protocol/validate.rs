@@ -15,7 +15,7 @@ use super::momentum::cov_to_ntb;
 use super::theta::{self, RunFit, Uncertain};
 use super::{FittedHeading, Run, StatedRestitution};
 use crate::case::Restitution;
-use crate::estimation::stats::chi2_p_value;
+use crate::estimation::stats::{chi2_p_value, chi2_upper_quantile};
 use crate::physics::{frame, rigid3d::impulse_sign};
 
 /// Within this many σ of the expected set: pass.
@@ -26,24 +26,6 @@ pub const FAIL_SIGMAS: f64 = 5.0;
 const P_PASS: f64 = 2.699_796_063_260_2e-3;
 /// Two-sided Gaussian tail beyond 5σ, the fail limit of a χ² check.
 const P_FAIL: f64 = 5.733_031_437_583_9e-7;
-
-/// The χ² value with upper tail `p` on `dof` degrees of freedom (bisection
-/// on `chi2_p_value`, which decreases in χ²).
-fn chi2_quantile(p: f64, dof: usize) -> f64 {
-    let (mut lo, mut hi) = (0.0, 1.0);
-    while chi2_p_value(hi, dof).unwrap_or(0.0) > p {
-        hi *= 2.0;
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if chi2_p_value(mid, dof).unwrap_or(0.0) > p {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
 
 /// A check's verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -201,15 +183,17 @@ impl Check {
         unit: &'static str,
         explanation: String,
     ) -> Self {
-        let p = chi2_p_value(chi2, dof).unwrap_or(1.0);
-        let verdict = if p >= P_PASS {
-            Verdict::Pass
-        } else if p >= P_FAIL {
-            Verdict::Warn
-        } else {
-            Verdict::Fail
+        // No p-value: nothing to test (dof 0, a pass as before), or a χ²
+        // that is not finite, which is not checkable (a warning, never a pass).
+        let p = chi2_p_value(chi2, dof).or((dof == 0).then_some(1.0));
+        let verdict = match p {
+            Some(p) if p >= P_PASS => Verdict::Pass,
+            Some(p) if p >= P_FAIL => Verdict::Warn,
+            Some(_) => Verdict::Fail,
+            None => Verdict::Warn,
         };
-        let limit = chi2_quantile(P_PASS, dof);
+        let p = p.unwrap_or(f64::NAN);
+        let limit = chi2_upper_quantile(P_PASS, dof).unwrap_or(0.0);
         let tolerance = if chi2 > 0.0 {
             value * (limit / chi2).sqrt()
         } else {
