@@ -3,7 +3,13 @@
 //!
 //! SplitMix64 (Steele, Lea & Flood, "Fast splittable pseudorandom number
 //! generators", OOPSLA 2014) for the bits, and the Box–Muller transform for
-//! normal deviates.
+//! normal deviates. The streams are ours and pinned by tests; the generator
+//! also implements `rand_core` 0.9's [`RngCore`] and [`SeedableRng`] so that
+//! code written for the `rand` ecosystem can draw from it (the same bits:
+//! `next_u64` is the stream, `next_u32` its upper half, `seed_from_u64(s)` is
+//! [`SplitMix64::new`]`(s)`).
+
+use rand_core::{RngCore, SeedableRng, impls};
 
 /// SplitMix64 generator with a Box–Muller normal sampler.
 #[derive(Debug, Clone)]
@@ -50,9 +56,59 @@ impl SplitMix64 {
     }
 }
 
+impl RngCore for SplitMix64 {
+    /// The upper 32 bits of the next 64 (SplitMix64's better half).
+    fn next_u32(&mut self) -> u32 {
+        (SplitMix64::next_u64(self) >> 32) as u32
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        SplitMix64::next_u64(self)
+    }
+
+    /// Little-endian bytes of successive `next_u64` values.
+    fn fill_bytes(&mut self, dst: &mut [u8]) {
+        impls::fill_bytes_via_next(self, dst)
+    }
+}
+
+impl SeedableRng for SplitMix64 {
+    /// The 64-bit state, little-endian.
+    type Seed = [u8; 8];
+
+    fn from_seed(seed: Self::Seed) -> Self {
+        Self::new(u64::from_le_bytes(seed))
+    }
+
+    /// [`SplitMix64::new`]: the state is the seed (`rand_core`'s default
+    /// would first scramble it, and give another stream).
+    fn seed_from_u64(state: u64) -> Self {
+        Self::new(state)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rand_core_traits_give_the_same_stream() {
+        let mut a = SplitMix64::new(0);
+        let mut b = <SplitMix64 as SeedableRng>::seed_from_u64(0);
+        let mut c = SplitMix64::from_seed(0u64.to_le_bytes());
+        // The published SplitMix64 outputs from seed 0, through the trait.
+        assert_eq!(RngCore::next_u64(&mut b), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(RngCore::next_u32(&mut b), 0x6E78_9E6A);
+        let mut bytes = [0u8; 12];
+        c.fill_bytes(&mut bytes);
+        assert_eq!(bytes[..8], 0xE220_A839_7B1D_CDAFu64.to_le_bytes());
+        // Four bytes left: `next_u32`, the upper half of the second output.
+        assert_eq!(bytes[8..], 0x6E78_9E6Au32.to_le_bytes());
+        // The inherent methods are the same stream.
+        assert_eq!(a.next_u64(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(a.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+        assert_eq!(a.next_u64(), RngCore::next_u64(&mut b));
+    }
 
     #[test]
     fn splitmix64_reference_outputs() {
