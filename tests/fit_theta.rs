@@ -211,8 +211,8 @@ fn the_reader_streams_in_bounded_chunks() {
     let row = csv::run_row(&run).unwrap();
     let mut text = csv::run_columns().join(",") + "\n";
     for _ in 0..1000 {
+        // `run_row` ends its line.
         text += &row;
-        text += "\n";
     }
     let mut r = CsvRuns::from_reader(Cursor::new(text), Path::new("t.csv")).unwrap();
     let mut lines = Vec::new();
@@ -357,22 +357,18 @@ fn header() -> String {
     csv::run_columns().join(",")
 }
 
+/// A row without its line end (none of its fields needs quotes).
 fn one_row() -> String {
     let mut g = SplitMix64::new(21);
     let (run, ..) = synthetic_run(&mut g, 0.02);
-    csv::run_row(&run).unwrap()
+    let row = csv::run_row(&run).unwrap();
+    assert!(!row.contains('"'));
+    row.trim_end_matches('\n').to_string()
 }
 
 fn parse(text: &str) -> Result<(Run, Option<String>), csv::RowError> {
     let h = Header::parse(&header()).unwrap();
-    csv::parse_row(
-        &h,
-        &RawRow {
-            line: 7,
-            text: text.to_string(),
-        },
-        None,
-    )
+    csv::parse_row(&h, &RawRow::parse(7, text)?, None)
 }
 
 /// The row with field `column` replaced by `value`.
@@ -414,9 +410,147 @@ fn bad_rows_name_their_line_and_column() {
         e.column.is_none() && e.message.contains("fields as in the header"),
         "{e}"
     );
-    let e = parse(&with_field(&row, "label1", "\"Van\"")).unwrap_err();
-    assert!(e.message.contains("quoted fields are not supported"), "{e}");
-    assert_eq!(e.to_string().split(':').next(), Some("line 7"));
+    let e = parse(&with_field(&row, "m2", "\"1,5\"")).unwrap_err();
+    assert_eq!(e.column.as_deref(), Some("m2"));
+    // A quoted comma is one field: the row still has the header's length.
+    assert!(
+        e.to_string()
+            .starts_with("line 7, column `m2`: expected the mass in kg, found \"1,5\""),
+        "{e}"
+    );
+}
+
+/// The fields of one CSV line, by the `csv` crate.
+fn fields_of(line: &str) -> Vec<String> {
+    let mut r = ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
+    r.records()
+        .next()
+        .unwrap()
+        .unwrap()
+        .iter()
+        .map(str::to_string)
+        .collect()
+}
+
+/// A synthetic run named `name`, with labels `label1` and `label2`.
+fn named_run(seed: u64, name: &str, label1: &str, label2: &str) -> Run {
+    let mut g = SplitMix64::new(seed);
+    let (mut run, ..) = synthetic_run(&mut g, 0.01);
+    run.name = name.into();
+    run.vehicles[0].label = label1.into();
+    run.vehicles[1].label = label2.into();
+    run
+}
+
+#[test]
+fn quoted_fields_crlf_a_bom_and_comments_are_read_with_their_lines() {
+    let runs = [
+        named_run(31, "run, \"A\"", "Van, blue", "#2"),
+        named_run(32, "#B", "two\nlines", "car"),
+        named_run(33, "C", "1", "2"),
+    ];
+    let rows: Vec<String> = runs.iter().map(|r| csv::run_row(r).unwrap()).collect();
+    // What the writer quotes: commas and quotes, a line break, a leading `#`.
+    let f = fields_of(&rows[0]);
+    assert_eq!(f[0], "run, \"A\"");
+    assert!(rows[0].starts_with("\"run, \"\"A\"\"\","), "{}", rows[0]);
+    assert!(rows[1].starts_with("\"#B\","), "{}", rows[1]);
+    // Line 1: BOM and header; 2: a comment (with a quote, not parsed);
+    // 3: blank; 4: run A; 5–6: run B (a label spans two lines); 7: run C.
+    let crlf = |s: &str| s.replace('\n', "\r\n");
+    let text = format!(
+        "\u{feff}{}\r\n# a comment, with \"a quote\r\n\r\n{}{}{}",
+        header(),
+        crlf(&rows[0]),
+        rows[1],
+        crlf(&rows[2])
+    );
+    let mut r = CsvRuns::from_reader(Cursor::new(text.clone()), Path::new("t.csv")).unwrap();
+    assert!(r.header().labels().is_empty());
+    let chunk = r.next_chunk(10).unwrap();
+    assert_eq!(chunk.iter().map(|c| c.line).collect::<Vec<_>>(), [4, 5, 7]);
+    assert!(r.next_chunk(10).unwrap().is_empty());
+    assert_eq!(r.bytes_read(), text.len() as u64);
+    for (row, run) in chunk.iter().zip(&runs) {
+        let (back, _) = csv::parse_row(r.header(), row, None).unwrap();
+        assert_eq!(back.name, run.name);
+        assert_eq!(back.vehicles[0].label, run.vehicles[0].label);
+        assert_eq!(back.vehicles[1].label, run.vehicles[1].label);
+        let (a, b) = (theta::fit(run), theta::fit(&back));
+        assert!(rel(a.theta.value, b.theta.value) < 1e-12);
+        assert!(rel(a.theta_b.unwrap().value, b.theta_b.unwrap().value) < 1e-12);
+    }
+    // A bad row after the two-line one names its own line.
+    let bad = with_field(&one_row(), "izz2", "heavy");
+    let text = format!("{}\n{}{bad}\n", header(), rows[1]);
+    let mut r = CsvRuns::from_reader(Cursor::new(text), Path::new("t.csv")).unwrap();
+    let chunk = r.next_chunk(10).unwrap();
+    assert_eq!(chunk[1].line, 4);
+    let e = csv::parse_row(r.header(), &chunk[1], None).unwrap_err();
+    assert_eq!((e.line, e.column.as_deref()), (4, Some("izz2")));
+    // A BOM is not part of the first column's name; without the fix the
+    // header lacked `run`.
+    let text = format!("\u{feff}{}\n{}", header(), rows[2]);
+    assert!(CsvRuns::from_reader(Cursor::new(text), Path::new("t.csv")).is_ok());
+}
+
+#[test]
+fn invalid_utf8_names_the_line_and_column() {
+    let row = with_field(&one_row(), "label2", "caf\u{e9}");
+    let mut bytes = format!("{}\n# ok\n{row}\n", header()).into_bytes();
+    // Latin-1 é instead of UTF-8's two bytes.
+    let at = bytes.len() - row.len() - 1 + row.find('\u{e9}').unwrap();
+    bytes.splice(at..at + 2, [0xe9]);
+    let mut r = CsvRuns::from_reader(Cursor::new(bytes), Path::new("t.csv")).unwrap();
+    let e = r.next_chunk(10).unwrap_err().to_string();
+    assert!(
+        e.starts_with("t.csv: line 3, column `label2`: expected UTF-8 text"),
+        "{e}"
+    );
+}
+
+#[test]
+fn what_fit_theta_writes_as_csv_reads_back() {
+    let d = dir("round-trip");
+    let runs = [
+        named_run(41, "first, \"quoted\"", "Van", "Car"),
+        named_run(42, "#second", "a", "b"),
+    ];
+    // A runs file as a spreadsheet might save it: BOM, CRLF, quoted fields.
+    let mut text = format!("\u{feff}{}\r\n", header());
+    for r in &runs {
+        text += &csv::run_row(r).unwrap().replace('\n', "\r\n");
+    }
+    let path = d.join("runs.csv");
+    std::fs::write(&path, text).unwrap();
+    let out = precrash(&["fit-theta", path.to_str().unwrap(), "--csv", "--quiet"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut r = ::csv::Reader::from_reader(out.stdout.as_slice());
+    let columns: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    assert_eq!(columns, precrash::protocol::output::CSV_COLUMNS);
+    let k = |c: &str| columns.iter().position(|x| x == c).unwrap();
+    let records: Vec<::csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    assert_eq!(records.len(), runs.len());
+    for (rec, run) in records.iter().zip(&runs) {
+        assert_eq!(rec.len(), columns.len());
+        assert_eq!(&rec[k("name")], run.name);
+        let f = theta::fit(run);
+        let theta: f64 = rec[k("theta")].parse().unwrap();
+        assert!(
+            rel(theta, f.theta.value) < 1e-12,
+            "{theta} vs {}",
+            f.theta.value
+        );
+        let sigma: f64 = rec[k("theta_sigma")].parse().unwrap();
+        assert!(rel(sigma, f.theta.sigma.unwrap()) < 1e-12);
+    }
 }
 
 #[test]
@@ -560,7 +694,10 @@ fn csv_output_has_one_row_per_run() {
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 37);
-    assert_eq!(lines[0], precrash::protocol::output::csv_header());
+    assert_eq!(
+        lines[0],
+        precrash::protocol::output::csv_header_line().trim_end()
+    );
     let cols = lines[0].split(',').count();
     assert!(lines.iter().all(|l| l.split(',').count() == cols));
     assert!(lines[1].starts_with("run-00,,"));

@@ -171,7 +171,7 @@ impl Config {
                 skip_bad: a.skip_bad,
                 render: Some(match format {
                     Format::Json => output::run_json_text,
-                    Format::Csv => |f| output::csv_row(f) + "\n",
+                    Format::Csv => output::csv_line,
                     Format::Text => output::text_row,
                 }),
                 ..Options::default()
@@ -236,7 +236,7 @@ fn fit_all(c: &Config) -> Result<usize, Stop> {
     let io = Stop::Output;
     match c.format {
         Format::Json => write!(out, "{{\n\"runs\": [").map_err(io)?,
-        Format::Csv => writeln!(out, "{}", output::csv_header()).map_err(io)?,
+        Format::Csv => write!(out, "{}", output::csv_header_line()).map_err(io)?,
         Format::Text => write!(out, "{}", output::text_header()).map_err(io)?,
     }
     let mut pools = Pools::default();

@@ -3,15 +3,22 @@
 //! of raw rows, so a file of any length is read, processed and written in
 //! bounded chunks; [`parse_row`] turns one row into a [`Run`].
 //!
-//! The format is plain comma-separated text, parsed by hand: a header row of
-//! column names, then one run per row. Fields are trimmed; blank lines and
-//! lines starting with `#` are skipped; quoted fields are not supported (a `"`
-//! is an error). Velocities are body-frame (ISO 8855) and SI, headings in
-//! degrees. Every error names the file, the line and the column.
+//! The format is comma-separated text read by the `csv` crate (RFC 4180):
+//! a header row of column names, then one run per row. Fields may be quoted
+//! (`"a, b"`, `""` for a quote inside) and span lines; line ends may be LF
+//! or CRLF; a UTF-8 byte-order mark before the header is skipped. Fields are
+//! trimmed; blank lines and lines whose first character is `#` are skipped
+//! (a field starting with `#` is written quoted, so it is data). Velocities
+//! are body-frame (ISO 8855) and SI, headings in degrees. Every error names
+//! the file, the line and the column. Columns are resolved once, from the
+//! header.
 
 use std::collections::HashMap;
+use std::collections::VecDeque;
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read};
+
+use csv::{ByteRecord, ReaderBuilder, StringRecord, Trim};
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -162,13 +169,14 @@ pub struct Header {
 }
 
 impl Header {
-    /// Reads the header row.
+    /// Reads a header row given as text (one CSV record).
     pub fn parse(line: &str) -> Result<Self, String> {
-        let columns: Vec<String> = split(line)
-            .map_err(|e| e.to_string())?
-            .into_iter()
-            .map(str::to_string)
-            .collect();
+        Self::from_record(&one_record(line)?)
+    }
+
+    /// The header from its record.
+    pub fn from_record(record: &StringRecord) -> Result<Self, String> {
+        let columns: Vec<String> = record.iter().map(|c| c.trim().to_string()).collect();
         let mut index = HashMap::new();
         for (k, c) in columns.iter().enumerate() {
             if c.is_empty() {
@@ -201,6 +209,17 @@ impl Header {
         })
     }
 
+    /// A header of no columns (a placeholder while a file is read).
+    fn empty() -> Self {
+        Self {
+            columns: Vec::new(),
+            index: HashMap::new(),
+            labels: Vec::new(),
+            run: [None; RUN_COLUMNS.len()],
+            vehicle: [[None; VEHICLE_COLUMNS.len()]; 2],
+        }
+    }
+
     /// Columns not in the format, kept as labels (for `--group-by`).
     pub fn labels(&self) -> &[String] {
         &self.labels
@@ -222,30 +241,107 @@ impl Header {
     }
 }
 
-/// Splits a line on commas and trims the fields; a `"` is refused.
-fn split(line: &str) -> Result<Vec<&str>, &'static str> {
-    if line.contains('"') {
-        return Err("quoted fields are not supported (docs/fit-theta.md, \"CSV input\")");
-    }
-    Ok(line.split(',').map(str::trim).collect())
+/// The reader's settings, one place for the stream and for single rows.
+/// Fields are trimmed after the record's lines are counted (trimming could
+/// drop a line break at the end of a quoted field).
+fn builder() -> ReaderBuilder {
+    let mut b = ReaderBuilder::new();
+    b.has_headers(false)
+        .flexible(true)
+        .trim(Trim::None)
+        .comment(Some(b'#'))
+        .buffer_capacity(1 << 16);
+    b
 }
+
+/// One record of `text`, trimmed (empty if `text` holds none).
+fn one_record(text: &str) -> Result<StringRecord, String> {
+    let mut record = StringRecord::new();
+    builder()
+        .from_reader(text.as_bytes())
+        .read_record(&mut record)
+        .map_err(|e| e.to_string())?;
+    record.trim();
+    Ok(record)
+}
+
+/// A blank line (one empty field once trimmed).
+fn blank(record: &StringRecord) -> bool {
+    record.len() == 1 && record[0].is_empty()
+}
+
+/// The input as the `csv` reader sees it, noting where each line ends, so
+/// that a record's first line is known: the `csv` crate's own record
+/// position is where the previous record ended, before any comment or blank
+/// lines it skipped.
+struct Lines<R> {
+    inner: R,
+    /// Bytes passed to the reader.
+    offset: u64,
+    /// Offsets of the `\n` not yet behind a queried position.
+    newlines: VecDeque<u64>,
+    /// 1 + the `\n` before the last queried position.
+    line: usize,
+}
+
+impl<R: Read> Read for Lines<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        let start = self.offset;
+        self.newlines.extend(
+            buf[..n]
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| **b == b'\n')
+                .map(|(i, _)| start + i as u64),
+        );
+        self.offset += n as u64;
+        Ok(n)
+    }
+}
+
+impl<R> Lines<R> {
+    /// The line holding byte `at` (never before an earlier query).
+    fn line_at(&mut self, at: u64) -> usize {
+        while self.newlines.front().is_some_and(|&o| o < at) {
+            self.newlines.pop_front();
+            self.line += 1;
+        }
+        self.line
+    }
+}
+
+/// The UTF-8 byte-order mark, which some editors put before the header.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
 
 /// One data row as read, not yet parsed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawRow {
-    /// Line number (the header is line 1).
+    /// Line number where the row starts (the first line of the file is 1).
     pub line: usize,
-    /// The row's text, without the line ending.
-    pub text: String,
+    /// The row's fields, unquoted and trimmed.
+    pub fields: StringRecord,
+}
+
+impl RawRow {
+    /// A row given as text (one CSV record, as in a file), starting on `line`.
+    pub fn parse(line: usize, text: &str) -> Result<Self, RowError> {
+        let fields = one_record(text).map_err(|message| RowError {
+            line,
+            column: None,
+            message,
+        })?;
+        Ok(Self { line, fields })
+    }
 }
 
 /// A CSV of runs being read.
 pub struct CsvRuns<R> {
     file: PathBuf,
-    reader: R,
+    reader: csv::Reader<Lines<R>>,
     header: Header,
-    line: usize,
-    bytes: u64,
+    /// Bytes before the reader (a byte-order mark).
+    skipped_bytes: u64,
 }
 
 impl CsvRuns<BufReader<File>> {
@@ -262,25 +358,36 @@ impl CsvRuns<BufReader<File>> {
 impl<R: BufRead> CsvRuns<R> {
     /// Reads the header from `reader`; `file` names it in messages.
     pub fn from_reader(mut reader: R, file: &Path) -> Result<Self, CsvError> {
-        let mut text = String::new();
-        let mut line = 0;
-        let mut bytes = 0;
-        loop {
-            text.clear();
-            let n = read_line(&mut reader, &mut text, file)?;
-            if n == 0 {
+        let io = |source| CsvError::Io {
+            file: file.to_path_buf(),
+            source,
+        };
+        let bom = reader.fill_buf().map_err(io)?.starts_with(BOM);
+        if bom {
+            reader.consume(BOM.len());
+        }
+        let mut csv = Self {
+            file: file.to_path_buf(),
+            reader: builder().from_reader(Lines {
+                inner: reader,
+                offset: 0,
+                newlines: VecDeque::new(),
+                line: 1,
+            }),
+            // Replaced below: the header is read with the same code as the rows.
+            header: Header::empty(),
+            skipped_bytes: if bom { BOM.len() as u64 } else { 0 },
+        };
+        let (line, record) = match csv.next_record()? {
+            Some(r) => r,
+            None => {
                 return Err(CsvError::Header {
                     file: file.to_path_buf(),
                     message: "the file is empty; expected a header row of column names".into(),
                 });
             }
-            line += 1;
-            bytes += n as u64;
-            if !skipped(&text) {
-                break;
-            }
-        }
-        let header = Header::parse(trim_end(&text)).map_err(|message| CsvError::Header {
+        };
+        csv.header = Header::from_record(&record).map_err(|message| CsvError::Header {
             file: file.to_path_buf(),
             message: if line == 1 {
                 message
@@ -288,13 +395,7 @@ impl<R: BufRead> CsvRuns<R> {
                 format!("(the header is on line {line}) {message}")
             },
         })?;
-        Ok(Self {
-            file: file.to_path_buf(),
-            reader,
-            header,
-            line,
-            bytes,
-        })
+        Ok(csv)
     }
 
     /// The header.
@@ -309,48 +410,89 @@ impl<R: BufRead> CsvRuns<R> {
 
     /// Bytes read so far (for progress).
     pub fn bytes_read(&self) -> u64 {
-        self.bytes
+        self.skipped_bytes + self.reader.position().byte()
+    }
+
+    /// The next record that is not blank, trimmed, with the line it starts
+    /// on (the header's, while the header is the empty placeholder).
+    fn next_record(&mut self) -> Result<Option<(usize, StringRecord)>, CsvError> {
+        loop {
+            let mut bytes = ByteRecord::new();
+            let more = self
+                .reader
+                .read_byte_record(&mut bytes)
+                .map_err(|e| read_error(e, &self.file))?;
+            if !more {
+                return Ok(None);
+            }
+            // The record's last byte (its line end, or the file's last byte)
+            // is on its last line; the line breaks inside quoted fields come
+            // before.
+            let end = self.reader.position().byte();
+            let last = self.reader.get_mut().line_at(end.saturating_sub(1));
+            let inner: usize = bytes
+                .iter()
+                .map(|f| f.iter().filter(|b| **b == b'\n').count())
+                .sum();
+            let line = last.saturating_sub(inner).max(1);
+            let mut record = match StringRecord::from_byte_record(bytes) {
+                Ok(r) => r,
+                Err(e) => {
+                    let k = e.utf8_error().field();
+                    let message = format!(
+                        "expected UTF-8 text, found an invalid byte after {} valid bytes of field {}",
+                        e.utf8_error().valid_up_to(),
+                        k + 1
+                    );
+                    let file = self.file.clone();
+                    return Err(if self.header.is_empty() {
+                        CsvError::Header {
+                            file,
+                            message: format!("(line {line}) {message}"),
+                        }
+                    } else {
+                        CsvError::Row {
+                            file,
+                            error: RowError {
+                                line,
+                                column: self.header.columns.get(k).cloned(),
+                                message,
+                            },
+                        }
+                    });
+                }
+            };
+            record.trim();
+            if !blank(&record) {
+                return Ok(Some((line, record)));
+            }
+        }
     }
 
     /// Up to `max_rows` further data rows; empty at the end of the file.
     pub fn next_chunk(&mut self, max_rows: usize) -> Result<Vec<RawRow>, CsvError> {
         let mut rows = Vec::with_capacity(max_rows.min(1 << 16));
-        let mut text = String::new();
         while rows.len() < max_rows {
-            text.clear();
-            let n = read_line(&mut self.reader, &mut text, &self.file)?;
-            if n == 0 {
-                break;
+            match self.next_record()? {
+                Some((line, fields)) => rows.push(RawRow { line, fields }),
+                None => break,
             }
-            self.line += 1;
-            self.bytes += n as u64;
-            if skipped(&text) {
-                continue;
-            }
-            rows.push(RawRow {
-                line: self.line,
-                text: trim_end(&text).to_string(),
-            });
         }
         Ok(rows)
     }
 }
 
-fn read_line(reader: &mut impl BufRead, text: &mut String, file: &Path) -> Result<usize, CsvError> {
-    reader.read_line(text).map_err(|source| CsvError::Io {
-        file: file.to_path_buf(),
-        source,
-    })
-}
-
-fn trim_end(s: &str) -> &str {
-    s.trim_end_matches(['\n', '\r'])
-}
-
-/// Blank lines and `#` comments.
-fn skipped(s: &str) -> bool {
-    let t = s.trim();
-    t.is_empty() || t.starts_with('#')
+/// A reading error of the `csv` crate: the reader's input failed, or (not
+/// expected with flexible records read as bytes) something else.
+fn read_error(e: csv::Error, file: &Path) -> CsvError {
+    let file = file.to_path_buf();
+    match e.into_kind() {
+        csv::ErrorKind::Io(source) => CsvError::Io { file, source },
+        other => CsvError::Header {
+            file,
+            message: format!("unreadable CSV: {other:?}"),
+        },
+    }
 }
 
 /// The fields of one row, with the header, for typed access by column position.
@@ -461,8 +603,9 @@ pub fn run_columns() -> Vec<String> {
     c
 }
 
-/// A run as a row of [`run_columns`] (numbers in Rust's shortest round-trip
-/// form), or why it cannot be one: the format has body-frame velocities with
+/// A run as a CSV line of [`run_columns`], with its `\n` (numbers in Rust's
+/// shortest round-trip form, text quoted where it needs to be), or why it
+/// cannot be one: the format has body-frame velocities with
 /// one σ for all velocity components and one for all angular velocities,
 /// and no restitution at O.
 pub fn run_row(run: &Run) -> Result<String, String> {
@@ -488,9 +631,6 @@ pub fn run_row(run: &Run) -> Result<String, String> {
     );
     if matches!(run.restitution, Some(StatedRestitution::AtContact(_))) {
         return Err(format!("{}: a restitution at O", run.name));
-    }
-    if run.name.contains([',', '"']) || run.vehicles.iter().any(|v| v.label.contains([',', '"'])) {
-        return Err(format!("{}: a comma or quote in a name", run.name));
     }
     let x = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
     let mut f = vec![
@@ -524,7 +664,7 @@ pub fn run_row(run: &Run) -> Result<String, String> {
             None => f.extend([String::new(), String::new(), String::new()]),
         }
     }
-    Ok(f.join(","))
+    Ok(crate::report::csv::line(f))
 }
 
 /// One row as a run; `group` is the position of the `--group-by` column,
@@ -534,11 +674,7 @@ pub fn parse_row(
     row: &RawRow,
     group: Option<usize>,
 ) -> Result<(Run, Option<String>), RowError> {
-    let fields = split(&row.text).map_err(|m| RowError {
-        line: row.line,
-        column: None,
-        message: m.to_string(),
-    })?;
+    let fields: Vec<&str> = row.fields.iter().collect();
     if fields.len() != header.len() {
         return Err(RowError {
             line: row.line,

@@ -12,6 +12,7 @@ use super::batch::Fitted;
 use super::pool::{AngleSummary, PoolSummary, Quantiles};
 use super::theta::{RunFit, Uncertain};
 use super::validate::{Check, LineOfAction, Report};
+use crate::report::csv as csv_out;
 use crate::units;
 
 fn finite(x: f64) -> Option<f64> {
@@ -303,34 +304,27 @@ pub const CSV_COLUMNS: [&str; 30] = [
     "energy_complete",
 ];
 
-/// The CSV header line.
-pub fn csv_header() -> String {
-    CSV_COLUMNS.join(",")
-}
-
-/// A text field for CSV output, quoted (RFC 4180) where it needs to be.
-fn csv_text(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+/// The CSV header line, with its `\n` (through [`crate::report::csv`],
+/// the one CSV writer).
+pub fn csv_header_line() -> String {
+    csv_out::line(CSV_COLUMNS)
 }
 
 fn num(x: Option<f64>) -> String {
-    x.and_then(finite).map_or(String::new(), |x| format!("{x}"))
+    csv_out::number(x)
 }
 
-/// One run as a CSV line.
-pub fn csv_row(f: &Fitted) -> String {
+/// One run as a CSV line of [`CSV_COLUMNS`], with its `\n`; text fields
+/// are quoted (RFC 4180) where they need to be.
+pub fn csv_line(f: &Fitted) -> String {
     let r = &f.fit;
     let s = &r.impulse.ntb;
     let c = &r.impulse.cov_ntb;
     let vb = r.impulse.vertical;
     let d = r.energy.dissipated();
     let fields = [
-        csv_text(&r.name),
-        f.group.as_deref().map(csv_text).unwrap_or_default(),
+        r.name.clone(),
+        f.group.clone().unwrap_or_default(),
         num(Some(r.theta.value)),
         num(r.theta.sigma),
         num(r.theta_b.map(|u| u.value)),
@@ -360,7 +354,7 @@ pub fn csv_row(f: &Fitted) -> String {
         num(d.sigma),
         r.energy.complete.to_string(),
     ];
-    fields.join(",")
+    csv_out::line(fields)
 }
 
 /// `value ± sigma` with `digits` decimals, `–` where undefined.

@@ -1,31 +1,214 @@
-//! Monte Carlo samples as CSV: one row per sample, SI units, headings in
-//! degrees (`docs/output.md`, "Samples CSV").
+//! Every CSV precrash writes goes through [`CsvOut`] (the `csv` crate):
+//! RFC 4180 quoting where a field needs it (a comma, a quote, a line break,
+//! or a leading `#`, which the readers take for a comment line), `\n` line
+//! ends, numbers in Rust's shortest round-trip form and an empty field where
+//! a value is not defined. Writers take any [`std::io::Write`]; opening files
+//! is the caller's business. Monte Carlo samples (`docs/output.md`,
+//! "Samples CSV") are written here, `fit-theta --csv` and the runs format in
+//! `protocol`.
 
-use std::fmt::Write;
+use std::io::{self, Write};
 
 use crate::estimation::montecarlo::{COLUMNS, MonteCarlo};
 use crate::units;
 
-/// The CSV text: `sample,ok,chi2,` then [`COLUMNS`]; empty fields where a
-/// value is not defined.
-pub fn samples(mc: &MonteCarlo) -> String {
-    let mut o = String::from("sample,ok,chi2");
-    for c in COLUMNS {
-        o.push(',');
-        o.push_str(c);
-    }
-    o.push('\n');
-    for s in &mc.samples {
-        let _ = write!(o, "{},{},{}", s.index, s.ok, s.chi2);
-        for (c, v) in s.values.iter().enumerate() {
-            let v = if c == 2 || c == 3 { units::deg(*v) } else { *v };
-            if v.is_finite() {
-                let _ = write!(o, ",{v}");
-            } else {
-                o.push(',');
-            }
+/// A CSV being written to `W`, one record at a time.
+pub struct CsvOut<W: Write> {
+    w: csv::Writer<W>,
+}
+
+impl<W: Write> CsvOut<W> {
+    /// A CSV written to `w` (buffered inside; [`CsvOut::flush`] or
+    /// [`CsvOut::into_inner`] at the end).
+    pub fn new(w: W) -> Self {
+        Self {
+            w: csv::WriterBuilder::new()
+                .terminator(csv::Terminator::Any(b'\n'))
+                .quote_style(csv::QuoteStyle::Necessary)
+                .comment(Some(b'#'))
+                // Rows of one file may differ in length only if the caller
+                // says so; every writer here writes the header's length.
+                .flexible(false)
+                .from_writer(w),
         }
-        o.push('\n');
     }
-    o
+
+    /// Writes one record.
+    pub fn record<I, T>(&mut self, fields: I) -> io::Result<()>
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        self.w.write_record(fields).map_err(io_error)
+    }
+
+    /// Flushes what is buffered to the writer.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.w.flush()
+    }
+
+    /// Flushes and returns the writer.
+    pub fn into_inner(self) -> io::Result<W> {
+        self.w.into_inner().map_err(|e| e.into_error())
+    }
+}
+
+/// A `csv` error as an I/O error (writing fails only in the writer, or on
+/// a record whose length differs from the first, a bug here).
+fn io_error(e: csv::Error) -> io::Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        other => io::Error::other(format!("CSV: {other:?}")),
+    }
+}
+
+/// One record as a line of text, with its `\n` (for rows rendered in
+/// parallel and written in order by the caller).
+pub fn line<I, T>(fields: I) -> String
+where
+    I: IntoIterator<Item = T>,
+    T: AsRef<str>,
+{
+    let mut out = CsvOut::new(Vec::with_capacity(256));
+    // Writing to memory fails only on a length mismatch, which a fresh
+    // writer with one record cannot have.
+    out.record(fields.into_iter().map(|f| f.as_ref().as_bytes().to_vec()))
+        .expect("a record written to memory");
+    let bytes = out.into_inner().expect("a record written to memory");
+    String::from_utf8(bytes).expect("the fields are UTF-8")
+}
+
+/// A number field: Rust's shortest round-trip form, empty where `x` is
+/// absent or not finite.
+pub fn number(x: Option<f64>) -> String {
+    match x {
+        Some(x) if x.is_finite() => format!("{x}"),
+        _ => String::new(),
+    }
+}
+
+/// Writes the samples to `w`: `sample,ok,chi2,` then [`COLUMNS`] (headings
+/// in degrees), one row per sample, empty fields where a value is not defined.
+pub fn write_samples<W: Write>(mc: &MonteCarlo, w: W) -> io::Result<W> {
+    let mut out = CsvOut::new(w);
+    out.record(["sample", "ok", "chi2"].into_iter().chain(COLUMNS))?;
+    for s in &mc.samples {
+        let mut row = vec![s.index.to_string(), s.ok.to_string(), number(Some(s.chi2))];
+        row.extend(s.values.iter().enumerate().map(|(c, v)| {
+            let v = if c == 2 || c == 3 { units::deg(*v) } else { *v };
+            number(Some(v))
+        }));
+        out.record(&row)?;
+    }
+    out.into_inner()
+}
+
+/// The samples CSV as text ([`write_samples`] into memory).
+pub fn samples(mc: &MonteCarlo) -> String {
+    let bytes = write_samples(mc, Vec::new()).expect("writing to memory");
+    String::from_utf8(bytes).expect("the fields are UTF-8")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reads `text` back with the `csv` crate (headers off).
+    fn records(text: &str) -> Vec<Vec<String>> {
+        csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(text.as_bytes())
+            .records()
+            .map(|r| r.unwrap().iter().map(str::to_string).collect())
+            .collect()
+    }
+
+    #[test]
+    fn fields_that_need_it_are_quoted_and_read_back() {
+        let fields = [
+            "plain",
+            "a, comma",
+            "say \"hi\"",
+            "two\nlines",
+            "cr\r\nlf",
+            "#7",
+            "",
+            "é ü",
+        ];
+        let text = line(fields);
+        assert_eq!(
+            text,
+            "plain,\"a, comma\",\"say \"\"hi\"\"\",\"two\nlines\",\"cr\r\nlf\",\"#7\",,é ü\n"
+        );
+        assert_eq!(records(&text), [fields.map(str::to_string).to_vec()]);
+    }
+
+    #[test]
+    fn numbers_round_trip_and_non_finite_is_empty() {
+        for x in [0.1, -1.0 / 3.0, 6.02214076e23, 5e-324, 1e300] {
+            assert_eq!(number(Some(x)).parse::<f64>().unwrap(), x);
+        }
+        assert_eq!(number(Some(f64::NAN)), "");
+        assert_eq!(number(Some(f64::INFINITY)), "");
+        assert_eq!(number(None), "");
+    }
+
+    #[test]
+    fn a_writer_takes_any_write_and_refuses_a_ragged_record() {
+        let mut out = CsvOut::new(Vec::new());
+        out.record(["a", "b"]).unwrap();
+        out.record(["1", "2"]).unwrap();
+        // Found at the record's end, after its fields went out (a bug in
+        // the caller, reported rather than written silently ragged).
+        let e = out.record(["3"]).unwrap_err();
+        assert!(e.to_string().contains("UnequalLengths"), "{e}");
+        assert!(out.into_inner().unwrap().starts_with(b"a,b\n1,2\n"));
+    }
+
+    #[test]
+    fn the_samples_csv_reads_back_with_its_header_and_values() {
+        use crate::estimation::montecarlo::Sample;
+        let values = [10.0, 20.5, 0.5, -3.0, 1e4, 2e4, 0.0, f64::NAN];
+        let mc = MonteCarlo {
+            n: 2,
+            seed: 7,
+            failed: 1,
+            samples: vec![
+                Sample {
+                    index: 0,
+                    ok: true,
+                    chi2: 1.25,
+                    values,
+                },
+                Sample {
+                    index: 1,
+                    ok: false,
+                    chi2: f64::INFINITY,
+                    values,
+                },
+            ],
+            percentiles: [None; 8],
+            speed_correlation: None,
+        };
+        let text = samples(&mc);
+        let rows = records(&text);
+        let mut header = vec!["sample".to_string(), "ok".into(), "chi2".into()];
+        header.extend(COLUMNS.iter().map(|c| c.to_string()));
+        assert_eq!(rows[0], header);
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[1][..3], ["0", "true", "1.25"]);
+        assert_eq!(rows[2][..3], ["1", "false", ""]);
+        for row in &rows[1..] {
+            assert_eq!(row.len(), header.len());
+            let v: Vec<Option<f64>> = row[3..].iter().map(|f| f.parse().ok()).collect();
+            // Headings (columns 2 and 3) in degrees: 0.5 rad = 28.6479 °.
+            assert_eq!(v[0], Some(10.0));
+            assert!((v[2].unwrap() - 28.647_889_756_541_16).abs() < 1e-12);
+            assert!((v[3].unwrap() + 171.887_338_539_246_97).abs() < 1e-12);
+            assert_eq!(v[5], Some(2e4));
+            assert_eq!(v[7], None, "NaN is an empty field");
+        }
+        // The same bytes through any writer.
+        assert_eq!(write_samples(&mc, Vec::new()).unwrap(), text.as_bytes());
+    }
 }
