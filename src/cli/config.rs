@@ -1,7 +1,5 @@
 //! What every subcommand shares: the validation error of the command line.
 
-use std::path::PathBuf;
-
 /// A command-line mistake that clap cannot see.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -13,9 +11,6 @@ pub enum ConfigError {
         /// What was expected and found.
         expected: String,
     },
-    /// An output file could not be written.
-    #[error("{}: cannot write the file: {}", .0.display(), .1)]
-    Write(PathBuf, std::io::Error),
 }
 
 /// An option error.

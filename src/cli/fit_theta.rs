@@ -12,6 +12,7 @@ use precrash::protocol::pool::Pools;
 
 use super::config::{ConfigError, opt_err};
 use super::fail;
+use super::output::{Inputs, Output, OutputError};
 
 /// Arguments of `fit-theta`.
 #[derive(Debug, clap::Args)]
@@ -186,7 +187,7 @@ impl Config {
 /// What went wrong in a batch, with its exit code.
 enum Stop {
     Bad(String),
-    Output(std::io::Error),
+    Output(OutputError),
 }
 
 /// Runs `fit-theta`.
@@ -195,32 +196,40 @@ pub fn run(args: FitThetaArgs) -> ExitCode {
         Ok(c) => c,
         Err(e) => return fail(&e.to_string()),
     };
+    // Stdout checked first: on /dev/full, or an input, nothing is fitted.
+    let mut files: Vec<&Path> = Vec::new();
+    for i in &c.inputs {
+        match i {
+            Input::Cases(paths) => files.extend(paths.iter().map(PathBuf::as_path)),
+            Input::Csv(p) => files.push(p),
+        }
+    }
+    let out = match Output::stdout(&Inputs::new(files)) {
+        Ok(o) => o,
+        Err(e) => return fail(&e.to_string()),
+    };
     let result = match c.threads {
         Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-            Ok(pool) => pool.install(|| fit_all(&c)),
+            Ok(pool) => pool.install(|| fit_all(&c, out)),
             Err(e) => return fail(&format!("option --threads: cannot start {n} threads: {e}")),
         },
-        None => fit_all(&c),
+        None => fit_all(&c, out),
     };
     match result {
         Ok(pooled) if pooled > 0 => ExitCode::SUCCESS,
         Ok(_) => {
-            eprintln!("precrash: no trustworthy answer: no run could be pooled");
+            say!("precrash: no trustworthy answer: no run could be pooled");
             ExitCode::from(1)
         }
         Err(Stop::Bad(m)) => fail(&m),
-        Err(Stop::Output(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-        Err(Stop::Output(e)) => {
-            eprintln!("precrash: error: cannot write the output: {e}");
-            ExitCode::from(1)
-        }
+        // The reader has what it wanted; the rest is not fitted.
+        Err(Stop::Output(e)) if e.is_broken_pipe() => ExitCode::SUCCESS,
+        Err(Stop::Output(e)) => fail(&e.to_string()),
     }
 }
 
 /// Fits every input, writing as it goes; returns the number of runs pooled.
-fn fit_all(c: &Config) -> Result<usize, Stop> {
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
+fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
     let bar = (!c.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(c.sizes.iter().sum());
         b.set_style(
@@ -230,10 +239,15 @@ fn fit_all(c: &Config) -> Result<usize, Stop> {
         b
     });
     let note = |m: &str| match &bar {
-        Some(b) => b.suspend(|| eprintln!("precrash: {m}")),
-        None => eprintln!("precrash: {m}"),
+        Some(b) => b.suspend(|| say!("precrash: {m}")),
+        None => say!("precrash: {m}"),
     };
-    let io = Stop::Output;
+    let io = |e| {
+        Stop::Output(OutputError::Write {
+            target: "stdout".into(),
+            source: e,
+        })
+    };
     match c.format {
         Format::Json => write!(out, "{{\n\"runs\": [").map_err(io)?,
         Format::Csv => writeln!(out, "{}", output::csv_header()).map_err(io)?,
@@ -290,7 +304,7 @@ fn fit_all(c: &Config) -> Result<usize, Stop> {
                 let _ = out.flush();
                 return Err(Stop::Bad(e.to_string()));
             }
-            Err(BatchError::Output(e)) => return Err(Stop::Output(e)),
+            Err(BatchError::Output(e)) => return Err(io(e)),
         }
         done_bytes += size;
     }
@@ -312,7 +326,10 @@ fn fit_all(c: &Config) -> Result<usize, Stop> {
                     s += &output::pool_text(g);
                 }
                 out.flush().map_err(io)?;
-                eprint!("{s}");
+                {
+                    use std::io::Write as _;
+                    let _ = std::io::stderr().write_all(s.as_bytes());
+                }
             }
         }
         Format::Text => {
@@ -322,9 +339,9 @@ fn fit_all(c: &Config) -> Result<usize, Stop> {
             }
         }
     }
-    out.flush().map_err(io)?;
+    out.finish().map_err(Stop::Output)?;
     if skipped > 0 {
-        eprintln!("precrash: {skipped} bad row(s) or case file(s) skipped (--skip-bad)");
+        say!("precrash: {skipped} bad row(s) or case file(s) skipped (--skip-bad)");
     }
     Ok(runs)
 }

@@ -10,7 +10,8 @@ use precrash::case::{
 use precrash::report;
 
 use super::config::{ConfigError, opt_err};
-use super::{fail, print_json};
+use super::output::{Inputs, Output, Rules};
+use super::{deliver, fail, json_text};
 
 /// Arguments of `forward`.
 #[derive(Debug, clap::Args)]
@@ -24,6 +25,9 @@ pub struct ForwardArgs {
     /// Write a reconstructable case (truth included) to this file.
     #[arg(long, value_name = "OUT")]
     write_case: Option<PathBuf>,
+    /// With --write-case: replace OUT if it exists (never the input case).
+    #[arg(long)]
+    force: bool,
     /// With --write-case: σ of the Gaussian noise on each velocity (m/s) and angular velocity (rad/s) component.
     #[arg(long, value_name = "SIGMA")]
     noise: Option<f64>,
@@ -67,6 +71,7 @@ struct Config {
     case: PathBuf,
     json: bool,
     write_case: Option<(PathBuf, SyntheticOptions)>,
+    force: bool,
     evidence: Option<EvidenceOptions>,
 }
 
@@ -147,6 +152,7 @@ impl Config {
             case,
             json,
             write_case,
+            force,
             noise,
             sigma,
             impulse_sigma,
@@ -205,34 +211,20 @@ impl Config {
         }
         let write_case = match write_case {
             None => {
-                if noise.is_some()
+                if force
+                    || noise.is_some()
                     || sigma.is_some()
                     || impulse_sigma.is_some()
                     || !free_heading.is_empty()
                 {
                     return Err(opt_err(
                         "--write-case",
-                        "missing: --noise, --sigma, --impulse-sigma and --free-heading only apply with --write-case OUT",
+                        "missing: --force, --noise, --sigma, --impulse-sigma and --free-heading only apply with --write-case OUT",
                     ));
                 }
                 None
             }
             Some(out) => {
-                // Checked before the forward report is printed, so
-                // that bad input leaves stdout empty.
-                if let Some(dir) = out.parent()
-                    && !dir.as_os_str().is_empty()
-                    && !dir.is_dir()
-                {
-                    return Err(opt_err(
-                        "--write-case",
-                        format!(
-                            "expected a file in an existing directory, found {} (no directory {})",
-                            out.display(),
-                            dir.display()
-                        ),
-                    ));
-                }
                 let noise = noise.ok_or_else(|| {
                     opt_err(
                         "--noise",
@@ -286,6 +278,7 @@ impl Config {
             case,
             json,
             write_case,
+            force,
             evidence,
         })
     }
@@ -297,6 +290,28 @@ pub fn run(args: ForwardArgs) -> ExitCode {
         Ok(c) => c,
         Err(e) => return fail(&e.to_string()),
     };
+    // Outputs first, so that bad input leaves stdout empty and the input
+    // case whole.
+    let inputs = Inputs::new([c.case.as_path()]);
+    let stdout = match Output::stdout(&inputs) {
+        Ok(o) => o,
+        Err(e) => return fail(&e.to_string()),
+    };
+    let written = match &c.write_case {
+        None => None,
+        Some((path, opts)) => match Output::open(
+            path,
+            &Rules {
+                option: "--write-case",
+                force: c.force,
+                stdout: false,
+                inputs: &inputs,
+            },
+        ) {
+            Ok(o) => Some((o, opts)),
+            Err(e) => return fail(&e.to_string()),
+        },
+    };
     let case = match case::read(&c.case) {
         Ok(case) => case,
         Err(e) => return fail(&e.to_string()),
@@ -305,12 +320,16 @@ pub fn run(args: ForwardArgs) -> ExitCode {
         Ok(x) => x,
         Err(e) => return fail(&e.to_string()),
     };
-    if c.json {
-        print_json(&report::json::forward(&case.name, &collision, source));
+    let text = if c.json {
+        json_text(&report::json::forward(&case.name, &collision, source))
     } else {
-        print!("{}", report::text::forward(&case.name, &collision, source));
+        report::text::forward(&case.name, &collision, source)
+    };
+    // A closed pipe on stdout still writes the case.
+    if let Err(e) = deliver(stdout, &text) {
+        return fail(&e.to_string());
     }
-    if let Some((out, opts)) = &c.write_case {
+    if let Some((out, opts)) = written {
         let mut raw = case::synthetic::synthetic_case(&case, &collision, opts);
         if let Some(ev) = &c.evidence {
             case::synthetic::add_evidence(&mut raw, &collision, ev);
@@ -319,10 +338,11 @@ pub fn run(args: ForwardArgs) -> ExitCode {
             Ok(t) => t,
             Err(e) => return fail(&format!("cannot write the case as TOML: {e}")),
         };
-        if let Err(e) = std::fs::write(out, text) {
-            return fail(&ConfigError::Write(out.clone(), e).to_string());
+        let name = out.name().to_string();
+        if let Err(e) = deliver(out, &text) {
+            return fail(&e.to_string());
         }
-        eprintln!("precrash: wrote {}", out.display());
+        say!("precrash: wrote {name}");
     }
     ExitCode::SUCCESS
 }

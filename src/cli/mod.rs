@@ -3,12 +3,24 @@
 //! subcommand, each with its arguments, its validation and its run.
 //!
 //! Exit codes: 0 a trustworthy answer; 1 no trustworthy answer (the status
-//! says why); 2 bad input (the message names the file and key).
+//! says why); 2 bad input (the message names the file and key) or an output
+//! that cannot be written. A closed pipe on stdout ends the output quietly
+//! and keeps the answer's exit code. Nothing here panics on a failed write.
+
+/// `eprintln!` that cannot panic: a message on stderr, dropped if stderr
+/// cannot be written.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 mod args;
 mod config;
 mod fit_theta;
 mod forward;
+mod output;
 mod reconstruct;
 mod report;
 mod validate;
@@ -33,10 +45,20 @@ pub fn run() -> ExitCode {
     }
 }
 
-/// Reports bad input on stderr; exit code 2.
+/// Reports bad input or a failed output on stderr; exit code 2.
 pub(crate) fn fail(message: &str) -> ExitCode {
-    eprintln!("precrash: error: {message}");
+    say!("precrash: error: {message}");
     ExitCode::from(BAD_INPUT)
+}
+
+/// Writes `text` to `out` and finishes it. A closed pipe on stdout is not an
+/// error: the reader has what it wanted.
+pub(crate) fn deliver(mut out: output::Output, text: &str) -> Result<(), output::OutputError> {
+    let r = out.put(text).and_then(|()| out.finish());
+    match r {
+        Err(e) if e.is_broken_pipe() => Ok(()),
+        r => r,
+    }
 }
 
 /// A Monte Carlo progress bar on stderr for `samples`, only when stderr is
@@ -60,10 +82,8 @@ pub(crate) fn monte_carlo_bar(
     Some(bar)
 }
 
-/// Prints a JSON document on stdout.
-pub(crate) fn print_json(v: &serde_json::Value) {
-    println!(
-        "{}",
-        serde_json::to_string_pretty(v).expect("a JSON value serialises")
-    );
+/// A JSON document as printed, with a final newline. A `Value` holds no
+/// NaN or infinity (serde_json makes them null).
+pub(crate) fn json_text(v: &serde_json::Value) -> String {
+    serde_json::to_string_pretty(v).expect("a JSON value serialises") + "\n"
 }

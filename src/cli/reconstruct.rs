@@ -9,7 +9,8 @@ use precrash::estimation::{self, Settings, Uncertainty};
 use precrash::report;
 
 use super::config::{ConfigError, opt_err};
-use super::{fail, print_json};
+use super::output::{Inputs, Output, Rules};
+use super::{deliver, fail, json_text};
 
 /// Arguments of `reconstruct`.
 #[derive(Debug, clap::Args)]
@@ -31,6 +32,9 @@ pub struct ReconstructArgs {
     /// With --mc: write the joint samples to this CSV file (SI, headings in degrees).
     #[arg(long, value_name = "OUT.csv")]
     samples: Option<PathBuf>,
+    /// Replace the --samples file if it exists (never the case file).
+    #[arg(long)]
+    force: bool,
     /// Skip the χ² profiles of the speeds and θ (linear intervals only).
     #[arg(long)]
     no_profile: bool,
@@ -48,6 +52,7 @@ struct Config {
     model: Option<ModelKind>,
     mc: Option<(usize, u64)>,
     samples: Option<PathBuf>,
+    force: bool,
     profiles: bool,
     quiet: bool,
 }
@@ -72,25 +77,13 @@ impl Config {
                 "missing --mc N: the samples are the Monte Carlo's",
             ));
         }
-        if let Some(out) = &a.samples
-            && let Some(dir) = out.parent()
-            && !dir.as_os_str().is_empty()
-            && !dir.is_dir()
-        {
-            return Err(opt_err(
-                "--samples",
-                format!(
-                    "expected a file in an existing directory, found {}",
-                    out.display()
-                ),
-            ));
-        }
         Ok(Self {
             case: a.case,
             json: a.json,
             model,
             mc: a.mc.map(|n| (n, a.seed)),
             samples: a.samples,
+            force: a.force,
             profiles: !a.no_profile,
             quiet: a.quiet,
         })
@@ -102,6 +95,27 @@ pub fn run(args: ReconstructArgs) -> ExitCode {
     let c = match Config::from_args(args) {
         Ok(c) => c,
         Err(e) => return fail(&e.to_string()),
+    };
+    // Outputs first: one that cannot be written fails before the work.
+    let inputs = Inputs::new([c.case.as_path()]);
+    let stdout = match Output::stdout(&inputs) {
+        Ok(o) => o,
+        Err(e) => return fail(&e.to_string()),
+    };
+    let samples = match &c.samples {
+        None => None,
+        Some(p) => match Output::open(
+            p,
+            &Rules {
+                option: "--samples",
+                force: c.force,
+                stdout: false,
+                inputs: &inputs,
+            },
+        ) {
+            Ok(o) => Some(o),
+            Err(e) => return fail(&e.to_string()),
+        },
     };
     let mut case = match case::read(&c.case) {
         Ok(case) => case,
@@ -128,20 +142,23 @@ pub fn run(args: ReconstructArgs) -> ExitCode {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    if let (Some(out), Some(mc)) = (&c.samples, &result.monte_carlo)
-        && let Err(e) = std::fs::write(out, report::csv::samples(mc))
+    if let (Some(out), Some(mc)) = (samples, &result.monte_carlo)
+        && let Err(e) = deliver(out, &report::csv::samples(mc))
     {
-        return fail(&ConfigError::Write(out.clone(), e).to_string());
+        return fail(&e.to_string());
     }
-    if c.json {
-        print_json(&report::json::reconstruction(&result));
+    let text = if c.json {
+        json_text(&report::json::reconstruction(&result))
     } else {
-        print!("{}", report::text::reconstruction(&result));
+        report::text::reconstruction(&result)
+    };
+    if let Err(e) = deliver(stdout, &text) {
+        return fail(&e.to_string());
     }
     if result.status.trustworthy() {
         ExitCode::SUCCESS
     } else {
-        eprintln!(
+        say!(
             "precrash: no trustworthy answer: {} — {}",
             result.status.name(),
             result.status_detail

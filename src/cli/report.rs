@@ -1,6 +1,6 @@
 //! `precrash report`: arguments, validated configuration, run.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use precrash::case::{self, CaseError, ModelKind};
@@ -9,6 +9,7 @@ use precrash::report::html::{self, ReportInput};
 
 use super::config::{ConfigError, opt_err};
 use super::fail;
+use super::output::{Inputs, Output, Rules};
 
 /// Arguments of `report`.
 #[derive(Debug, clap::Args)]
@@ -16,8 +17,12 @@ pub struct ReportArgs {
     /// Case file (TOML, docs/case-format.md).
     case: PathBuf,
     /// The HTML file to write (docs/report.md).
+    /// `-` writes it on stdout.
     #[arg(short = 'o', long = "output", value_name = "OUT", required = true)]
     output: PathBuf,
+    /// Replace OUT if it exists (never the case file).
+    #[arg(long)]
+    force: bool,
     /// Fit this model instead of the case's: rigid3d or ntb-ratio.
     #[arg(long, value_name = "MODEL")]
     model: Option<String>,
@@ -38,6 +43,7 @@ pub struct ReportArgs {
 struct Config {
     case: PathBuf,
     output: PathBuf,
+    force: bool,
     /// `--model`: overrides the case's `model`.
     model: Option<ModelKind>,
     /// `--mc N --seed S`.
@@ -56,44 +62,13 @@ impl Config {
                 )
             })?),
         };
-        let out = &a.output;
-        if let Some(dir) = out.parent()
-            && !dir.as_os_str().is_empty()
-            && !dir.is_dir()
-        {
-            return Err(opt_err(
-                "--output",
-                format!(
-                    "expected a file in an existing directory, found {} (no directory {})",
-                    out.display(),
-                    dir.display()
-                ),
-            ));
-        }
-        if out.is_dir() {
-            return Err(opt_err(
-                "--output",
-                format!(
-                    "expected a file name, found the directory {}",
-                    out.display()
-                ),
-            ));
-        }
-        if same_file(out, &a.case) {
-            return Err(opt_err(
-                "--output",
-                format!(
-                    "expected a file other than the case file, found {} (it would overwrite the case)",
-                    out.display()
-                ),
-            ));
-        }
         if a.mc == Some(0) {
             return Err(opt_err("--mc", "expected a number of samples ≥ 1, found 0"));
         }
         Ok(Self {
             case: a.case,
             output: a.output,
+            force: a.force,
             model,
             mc: a.mc.map(|n| (n, a.seed)),
             quiet: a.quiet,
@@ -101,17 +76,24 @@ impl Config {
     }
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
-}
-
 /// Runs `report`.
 pub fn run(args: ReportArgs) -> ExitCode {
     let c = match Config::from_args(args) {
         Ok(c) => c,
+        Err(e) => return fail(&e.to_string()),
+    };
+    // The output first: one that cannot be written fails before the work.
+    let inputs = Inputs::new([c.case.as_path()]);
+    let out = match Output::open(
+        &c.output,
+        &Rules {
+            option: "--output",
+            force: c.force,
+            stdout: true,
+            inputs: &inputs,
+        },
+    ) {
+        Ok(o) => o,
         Err(e) => return fail(&e.to_string()),
     };
     // The exact text is hashed and shown, and the same text is parsed.
@@ -171,19 +153,16 @@ pub fn run(args: ReportArgs) -> ExitCode {
         model_override: model_name,
         command: &command,
     });
-    if let Err(e) = std::fs::write(&c.output, &doc) {
-        return fail(&ConfigError::Write(c.output.clone(), e).to_string());
+    let name = out.name().to_string();
+    if let Err(e) = super::deliver(out, &doc) {
+        return fail(&e.to_string());
     }
-    eprintln!(
-        "precrash: wrote {} ({} bytes)",
-        c.output.display(),
-        doc.len()
-    );
+    say!("precrash: wrote {name} ({} bytes)", doc.len());
     let r = &analysis.result;
     if r.status.trustworthy() {
         ExitCode::SUCCESS
     } else {
-        eprintln!(
+        say!(
             "precrash: no trustworthy answer: {} — {} (the report says so)",
             r.status.name(),
             r.status_detail

@@ -7,7 +7,8 @@ use precrash::protocol::validate::{self, Options, Outline};
 use precrash::protocol::{output, read_case};
 
 use super::config::{ConfigError, opt_err};
-use super::{fail, print_json};
+use super::output::{Inputs, Output};
+use super::{deliver, fail, json_text};
 
 /// Arguments of `validate`.
 #[derive(Debug, clap::Args)]
@@ -93,15 +94,22 @@ pub fn run(args: ValidateArgs) -> ExitCode {
         Ok(c) => c,
         Err(e) => return fail(&e.to_string()),
     };
+    let stdout = match Output::stdout(&Inputs::new([c.protocol.as_path()])) {
+        Ok(o) => o,
+        Err(e) => return fail(&e.to_string()),
+    };
     let protocol = match read_case(&c.protocol) {
         Ok(p) => p,
         Err(e) => return fail(&e.to_string()),
     };
     let report = validate::validate(&protocol.run, &c.options);
-    if c.json {
-        print_json(&output::validate_json(&report));
+    let text = if c.json {
+        json_text(&output::validate_json(&report))
     } else {
-        print!("{}", output::validate_text(&report));
+        output::validate_text(&report)
+    };
+    if let Err(e) = deliver(stdout, &text) {
+        return fail(&e.to_string());
     }
     if report.physics_failed() {
         let failed: Vec<&str> = report
@@ -112,7 +120,7 @@ pub fn run(args: ValidateArgs) -> ExitCode {
             })
             .map(|k| k.name.as_str())
             .collect();
-        eprintln!("precrash: physics check failed: {}", failed.join(", "));
+        say!("precrash: physics check failed: {}", failed.join(", "));
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
