@@ -318,7 +318,18 @@ fn csv_text(s: &str) -> String {
 }
 
 fn num(x: Option<f64>) -> String {
-    x.and_then(finite).map_or(String::new(), |x| format!("{x}"))
+    x.and_then(finite).map_or(String::new(), csv_number)
+}
+
+/// A CSV number at full precision (shortest round trip), in exponent form
+/// where plain digits would run long (|x| < 10⁻⁴ or ≥ 10¹⁶): a χ² of 10⁻³⁰⁰
+/// is `1e-300`, not 300 digits.
+fn csv_number(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// One run as a CSV line.
@@ -476,11 +487,11 @@ pub fn pool_text(p: &PoolSummary) -> String {
     if let Some(c) = &p.common {
         let _ = writeln!(
             s,
-            "  one direction for all  φ {}°{}, χ² {:.1} on {} dof (p = {})",
+            "  one direction for all  φ {}°{}, χ² {} on {} dof (p = {})",
             pm(Some(&c.azimuth), DEG, 3),
             c.elevation
                 .map_or(String::new(), |e| format!(", ψ {}°", pm(Some(&e), DEG, 3))),
-            c.chi2,
+            crate::report::text::chi2(c.chi2),
             c.dof,
             c.p_value.map_or("–".into(), |p| format!("{p:.3}"))
         );
@@ -697,4 +708,29 @@ pub fn validate_text(r: &Report) -> String {
         let _ = writeln!(s, "note: {n}");
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csv_number;
+
+    #[test]
+    fn csv_numbers_round_trip_without_runs_of_digits() {
+        for x in [
+            1.677851141081192e-27,
+            1e-300,
+            2.5e17,
+            -3.0,
+            0.2,
+            0.0,
+            12345.678,
+        ] {
+            let s = csv_number(x);
+            assert!(s.len() <= 24, "{s}");
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+        }
+        assert_eq!(csv_number(-3.0), "-3");
+        assert_eq!(csv_number(1e-300), "1e-300");
+        assert_eq!(csv_number(1.677851141081192e-27), "1.677851141081192e-27");
+    }
 }

@@ -905,7 +905,7 @@ fn results_section(d: &mut Doc, input: &ReportInput<'_>) {
 
     d.h3("Fit");
     let rows = vec![
-        vec!["χ²".into(), format!("#{:.4}", r.chi2)],
+        vec!["χ²".into(), format!("#{}", super::text::chi2(r.chi2))],
         vec!["degrees of freedom".into(), format!("#{}", r.dof)],
         vec![
             "p-value P(χ² > observed)".into(),

@@ -7,6 +7,21 @@ use crate::forward::ImpulseSource;
 use crate::physics::Collision;
 use crate::units::{self, kmh};
 
+/// A χ² for people: three decimals, or three significant digits in
+/// exponent form where decimals would print a run of digits (≥ 10⁶) or only
+/// zeros (below 10⁻³); `∞` and `undefined` where it is not finite.
+pub fn chi2(x: f64) -> String {
+    if x.is_nan() {
+        "undefined".into()
+    } else if x.is_infinite() {
+        "∞".into()
+    } else if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.2e}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
 fn pm(value: f64, sigma: Option<f64>, prec: usize) -> String {
     match sigma {
         Some(s) => format!("{value:.prec$} ± {s:.prec$}"),
@@ -272,8 +287,8 @@ pub fn reconstruction(r: &Reconstruction) -> String {
     }
     let _ = writeln!(
         o,
-        "\nFit: χ² = {:.3}, {} degrees of freedom, p = {}",
-        r.chi2,
+        "\nFit: χ² = {}, {} degrees of freedom, p = {}",
+        chi2(r.chi2),
         r.dof,
         r.p_value.map_or("n/a".into(), |p| format!("{p:.3}"))
     );
@@ -449,4 +464,20 @@ pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> Stri
         let _ = writeln!(o, "Restitution at O {e:.4}");
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chi2;
+
+    #[test]
+    fn chi2_has_sensible_digits_at_any_size() {
+        assert_eq!(chi2(12.34567), "12.346");
+        assert_eq!(chi2(0.0), "0.000");
+        assert_eq!(chi2(999_999.0), "999999.000");
+        assert_eq!(chi2(1.0e300), "1.00e300");
+        assert_eq!(chi2(1.677851141081192e-27), "1.68e-27");
+        assert_eq!(chi2(f64::INFINITY), "∞");
+        assert_eq!(chi2(f64::NAN), "undefined");
+    }
 }
