@@ -135,7 +135,10 @@ impl Output {
                     input.display()
                 )));
             }
-            if let Err(e) = f.write(&[]) {
+            // A closed pipe is found at the first real write, and is quiet.
+            if let Err(e) = f.write(&[])
+                && e.kind() != io::ErrorKind::BrokenPipe
+            {
                 return Err(OutputError::Write {
                     target: STDOUT.into(),
                     source: e,
