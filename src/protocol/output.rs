@@ -470,11 +470,11 @@ pub fn pool_text(p: &PoolSummary) -> String {
     if let Some(c) = &p.common {
         let _ = writeln!(
             s,
-            "  one direction for all  φ {}°{}, χ² {:.1} on {} dof (p = {})",
+            "  one direction for all  φ {}°{}, χ² {} on {} dof (p = {})",
             pm(Some(&c.azimuth), DEG, 3),
             c.elevation
                 .map_or(String::new(), |e| format!(", ψ {}°", pm(Some(&e), DEG, 3))),
-            c.chi2,
+            crate::report::text::chi2(c.chi2),
             c.dof,
             c.p_value.map_or("–".into(), |p| format!("{p:.3}"))
         );
@@ -691,4 +691,31 @@ pub fn validate_text(r: &Report) -> String {
         let _ = writeln!(s, "note: {n}");
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    fn csv_number(x: f64) -> String {
+        crate::report::csv::number(Some(x))
+    }
+
+    #[test]
+    fn csv_numbers_round_trip_without_runs_of_digits() {
+        for x in [
+            1.677851141081192e-27,
+            1e-300,
+            2.5e17,
+            -3.0,
+            0.2,
+            0.0,
+            12345.678,
+        ] {
+            let s = csv_number(x);
+            assert!(s.len() <= 24, "{s}");
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+        }
+        assert_eq!(csv_number(-3.0), "-3");
+        assert_eq!(csv_number(1e-300), "1e-300");
+        assert_eq!(csv_number(1.677851141081192e-27), "1.677851141081192e-27");
+    }
 }

@@ -78,10 +78,15 @@ where
     String::from_utf8(bytes).expect("the fields are UTF-8")
 }
 
-/// A number field: Rust's shortest round-trip form, empty where `x` is
-/// absent or not finite.
+/// A number field at full precision (Rust's shortest round-trip form), in
+/// exponent form where plain digits would run long (|x| < 10⁻⁴ or ≥ 10¹⁶:
+/// a χ² of 10⁻³⁰⁰ is `1e-300`, not 300 digits); empty where `x` is absent
+/// or not finite.
 pub fn number(x: Option<f64>) -> String {
     match x {
+        Some(x) if x.is_finite() && x != 0.0 && !(1e-4..1e16).contains(&x.abs()) => {
+            format!("{x:e}")
+        }
         Some(x) if x.is_finite() => format!("{x}"),
         _ => String::new(),
     }
