@@ -46,3 +46,18 @@ mod tests {
         assert!((kmh(25.0) - 90.0).abs() < 1e-12);
     }
 }
+
+/// A χ² for people: three decimals, or three significant digits in
+/// exponent form where decimals would print a run of digits (≥ 10⁶) or only
+/// zeros (below 10⁻³); `∞` and `undefined` where it is not finite.
+pub fn chi2(x: f64) -> String {
+    if x.is_nan() {
+        "undefined".into()
+    } else if x.is_infinite() {
+        "∞".into()
+    } else if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.2e}")
+    } else {
+        format!("{x:.3}")
+    }
+}

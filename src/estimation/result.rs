@@ -713,14 +713,20 @@ pub fn assemble(
             (
                 Status::ModelRejected,
                 format!(
-                    "χ² = {chi2:.2} on {dof} degrees of freedom (p = {p:.2e} < {}); worst residual: {} ({:+.2} σ)",
-                    settings.reject_p_value, w.measurement, w.normalized
+                    "χ² = {} on {dof} degrees of freedom (p = {p:.2e} < {}); worst residual: {} ({:+.2} σ)",
+                    units::chi2(chi2),
+                    settings.reject_p_value,
+                    w.measurement,
+                    w.normalized
                 ),
             )
         } else {
             (
                 Status::Converged,
-                format!("χ² = {chi2:.2} on {dof} degrees of freedom (p = {p:.3})"),
+                format!(
+                    "χ² = {} on {dof} degrees of freedom (p = {p:.3})",
+                    units::chi2(chi2)
+                ),
             )
         }
     } else {
@@ -812,7 +818,8 @@ pub fn assemble(
         } else if not_finite {
             status = Status::NumericalFailure;
             status_detail = format!(
-                "a number of the answer is not finite (χ² = {chi2:.4e}, p = {}); the data or inputs reach values the model cannot evaluate",
+                "a number of the answer is not finite (χ² = {}, p = {}); the data or inputs reach values the model cannot evaluate",
+                units::chi2(chi2),
                 p_value.map_or("–".to_string(), |p| format!("{p:.3e}"))
             );
         }

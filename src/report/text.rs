@@ -7,20 +7,7 @@ use crate::forward::ImpulseSource;
 use crate::physics::Collision;
 use crate::units::{self, kmh};
 
-/// A χ² for people: three decimals, or three significant digits in
-/// exponent form where decimals would print a run of digits (≥ 10⁶) or only
-/// zeros (below 10⁻³); `∞` and `undefined` where it is not finite.
-pub fn chi2(x: f64) -> String {
-    if x.is_nan() {
-        "undefined".into()
-    } else if x.is_infinite() {
-        "∞".into()
-    } else if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
-        format!("{x:.2e}")
-    } else {
-        format!("{x:.3}")
-    }
-}
+pub use crate::units::chi2;
 
 fn pm(value: f64, sigma: Option<f64>, prec: usize) -> String {
     match sigma {
