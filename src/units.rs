@@ -25,6 +25,21 @@ pub fn normalize_deg(angle_deg: f64) -> f64 {
     a
 }
 
+/// A χ² for people: three decimals, or three significant digits in
+/// exponent form where decimals would print a run of digits (≥ 10⁶) or only
+/// zeros (below 10⁻³); `∞` and `undefined` where it is not finite.
+pub fn chi2(x: f64) -> String {
+    if x.is_nan() {
+        "undefined".into()
+    } else if x.is_infinite() {
+        "∞".into()
+    } else if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.2e}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -44,20 +59,5 @@ mod tests {
         // Seed §2: 70 km/h "19.44 m/s", 90 km/h "about 25 m/s".
         assert!((kmh(19.44) - 69.984).abs() < 1e-12);
         assert!((kmh(25.0) - 90.0).abs() < 1e-12);
-    }
-}
-
-/// A χ² for people: three decimals, or three significant digits in
-/// exponent form where decimals would print a run of digits (≥ 10⁶) or only
-/// zeros (below 10⁻³); `∞` and `undefined` where it is not finite.
-pub fn chi2(x: f64) -> String {
-    if x.is_nan() {
-        "undefined".into()
-    } else if x.is_infinite() {
-        "∞".into()
-    } else if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
-        format!("{x:.2e}")
-    } else {
-        format!("{x:.3}")
     }
 }

@@ -109,3 +109,59 @@ fn a_collinear_case_at_a_speed_bound_is_not_converged() {
     );
     assert!(r.vehicles.iter().all(|v| v.speed.sigma.is_none()));
 }
+
+/// A speed the data do not narrow within its range (recorder Δv and a yaw
+/// rate of one vehicle, the other vehicle's "velocity" a placeholder with
+/// σ = 1000 m/s): its linearised σ is 1000 m/s against a range of 55 m/s.
+/// That is no converged answer with a ±; the range decides it.
+#[test]
+fn a_speed_not_narrowed_within_its_range_is_limited_by_it() {
+    let text = r#"
+name = "edr-yaw"
+model = "rigid3d"
+[impact]
+normal = 10.0
+restitution = 0.0
+[[vehicles]]
+label = "Van"
+mass = 1800.0
+inertia = [600.0, 3000.0, 3300.0]
+heading = 30.0
+contact = [2.0, 0.7, 0.2]
+speed = { min = 5.0, max = 60.0 }
+[vehicles.edr]
+delta_v = [-6.9, 5.6]
+delta_v_sigma = 0.3
+[vehicles.after]
+frame = "ground"
+velocity = [0.0, 0.0]
+velocity_sigma = 1000.0
+angular_velocity = [8.70]
+angular_velocity_sigma = 0.05
+[[vehicles]]
+label = "Saloon"
+mass = 1300.0
+inertia = [450.0, 1900.0, 2100.0]
+heading = -150.0
+contact = [1.9, -0.6, -0.1]
+speed = { min = 5.0, max = 60.0 }
+[vehicles.after]
+frame = "ground"
+velocity = [0.0, 0.0]
+velocity_sigma = 1000.0
+"#;
+    let case = case::from_str(text, Path::new("edr-yaw.toml")).unwrap();
+    let r = reconstruct(&case, &Settings::default()).unwrap();
+    assert!(
+        matches!(r.status, Status::BoundLimited | Status::NotIdentifiable),
+        "{:?}: {}",
+        r.status,
+        r.status_detail
+    );
+    for v in &r.vehicles {
+        assert!(v.speed.sigma.is_none(), "{}: σ {:?}", v.label, v.speed.sigma);
+        if let Some(ci) = v.speed.ci95() {
+            assert!(ci.lo >= 5.0 - 1e-9 && ci.hi <= 60.0 + 1e-9, "{ci:?}");
+        }
+    }
+}

@@ -448,6 +448,34 @@ pub fn assemble(
         None
     };
 
+    // A speed or heading whose linearised 95 % interval is wider than its
+    // whole range is not narrowed by the data at all: the range decides it.
+    let bound_limited = bound_limited.or_else(|| {
+        let wide: Vec<String> = interest
+            .iter()
+            .filter_map(|k| {
+                let p = problem.inner.iter().chain(&problem.outer).find(|p| p.kind == *k)?;
+                let sigma = lin.sigma_param(*k)?;
+                let (f, u) = param_unit_scale(*k);
+                (2.0 * 1.96 * sigma >= p.upper - p.lower).then(|| {
+                    format!(
+                        "{} (σ {:.3} {u} against its range [{:.3}, {:.3}] {u})",
+                        problem.param_name(*k),
+                        sigma * f,
+                        p.lower * f,
+                        p.upper * f
+                    )
+                })
+            })
+            .collect();
+        (!wide.is_empty()).then(|| {
+            format!(
+                "the data do not narrow {} within the range given: the linearised 95 % interval is wider than the range, so its bounds, not the data, limit it; the 95 % profile range is the answer, no ± is given",
+                wide.join(" or ")
+            )
+        })
+    });
+
     let outcome = problem.outcome(&state);
     let run_outs = case
         .vehicles
