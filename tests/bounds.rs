@@ -159,7 +159,12 @@ velocity_sigma = 1000.0
         r.status_detail
     );
     for v in &r.vehicles {
-        assert!(v.speed.sigma.is_none(), "{}: σ {:?}", v.label, v.speed.sigma);
+        assert!(
+            v.speed.sigma.is_none(),
+            "{}: σ {:?}",
+            v.label,
+            v.speed.sigma
+        );
         if let Some(ci) = v.speed.ci95() {
             assert!(ci.lo >= 5.0 - 1e-9 && ci.hi <= 60.0 + 1e-9, "{ci:?}");
         }

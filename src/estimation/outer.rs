@@ -66,7 +66,14 @@ struct OuterCost<'a> {
     last: RefCell<Option<(Vec<f64>, DVector<f64>)>>,
     evaluations: Cell<usize>,
     qp_solves: Cell<usize>,
+    /// The global scan only ranks the grid: there the energy constraint is
+    /// a penalty instead of its SQP, and Gauss–Newton stops after
+    /// [`SCREEN_GN_STEPS`] steps. The local runs and the answer are exact.
+    screening: Cell<bool>,
 }
+
+/// Gauss–Newton steps of the inner block while the global scan ranks the grid.
+const SCREEN_GN_STEPS: usize = 6;
 
 impl OuterCost<'_> {
     /// Outer parameters for unit coordinates `u`: clamped into the box and,
@@ -114,6 +121,16 @@ impl OuterCost<'_> {
         // leave a direction free, such as the binormal impulse without any
         // vertical measurement).
         if sol.ok && self.energy_gained(outer, &sol.q) {
+            if self.screening.get() {
+                // Ranking only: the energy gained, relative to the energy
+                // before, as a penalty on χ².
+                let s = p.state(outer, sol.q.as_slice());
+                let gain = -p.energy_balance(&s).unwrap_or(0.0) / (1.0 + p.energy_before(&s));
+                return InnerSolution {
+                    chi2: sol.chi2 + (1.0 + sol.chi2) * 1e3 * gain,
+                    ..sol
+                };
+            }
             return self.gauss_newton(outer, &a, &c, &constraints, true);
         }
         sol
@@ -269,7 +286,12 @@ impl OuterCost<'_> {
         };
         let tol = |q: &DVector<f64>| 1e-9 * (1.0 + p.energy_before(&p.state(outer, q.as_slice())));
         let mut rows = constraints.to_vec();
-        for _ in 0..40 {
+        let steps = if self.screening.get() {
+            SCREEN_GN_STEPS
+        } else {
+            40
+        };
+        for _ in 0..steps {
             rows.truncate(constraints.len());
             if energy {
                 // E(q_k) + g·(q − q_k) ≥ 0  ⇔  −g·q ≤ E(q_k) − g·q_k.
@@ -457,6 +479,7 @@ impl<'a> OuterCost<'a> {
             last: RefCell::new(None),
             evaluations: Cell::new(0),
             qp_solves: Cell::new(0),
+            screening: Cell::new(false),
         }
     }
 
@@ -477,9 +500,26 @@ impl<'a> OuterCost<'a> {
     }
 }
 
+/// How the local runs of [`search_with`] go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Local {
+    /// Levenberg–Marquardt on the projected residuals from each start, then
+    /// one short Nelder–Mead polish of the best; Nelder–Mead where LM does
+    /// not settle (the product path).
+    LevenbergMarquardt,
+    /// Nelder–Mead from each start and two restarts (the earlier search,
+    /// kept as a slow test oracle).
+    NelderMead,
+}
+
 /// Searches the outer parameters of `problem`: global scan over the unknowns,
 /// local runs from the best distinct cells, refinement.
 pub fn search(problem: &Problem, settings: &Settings) -> Search {
+    search_with(problem, settings, Local::LevenbergMarquardt)
+}
+
+/// [`search`] with the local method chosen.
+pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Search {
     let cost = OuterCost::new(problem);
     let nominal = cost.to_unit(
         &problem
@@ -503,10 +543,14 @@ pub fn search(problem: &Problem, settings: &Settings) -> Search {
     };
 
     // 1. Global scan over the unknowns; inputs with priors sit at their values.
+    cost.screening.set(true);
     let mut table: Vec<(f64, Vec<usize>)> = grid(d, n)
         .into_iter()
         .map(|idx| (cost.chi2(&centre(&idx)), idx))
         .collect();
+    cost.screening.set(false);
+    // A screened Gauss–Newton solution is no warm start for an exact one.
+    cost.last.borrow_mut().take();
     // Stable order: cost, then grid index, so ties never depend on anything else.
     table.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
 
@@ -541,14 +585,38 @@ pub fn search(problem: &Problem, settings: &Settings) -> Search {
         .collect();
     let mut best: Option<(Vec<f64>, f64)> = None;
     for s in &starts {
-        let (u, c) = local(&cost, &centre(s), &steps, settings, &mut counters);
+        let start = centre(s);
+        let lm = match method {
+            Local::LevenbergMarquardt => levenberg_marquardt(&cost, &start, &mut counters),
+            Local::NelderMead => None,
+        };
+        let (u, c) = match lm {
+            Some(u) => {
+                let c = cost.chi2(&u);
+                (u, c)
+            }
+            None => local(&cost, &start, &steps, settings, &mut counters),
+        };
         if best.as_ref().is_none_or(|(_, bc)| c < *bc) {
             best = Some((u, c));
         }
     }
     let (u, c) = best.expect("the scan yields at least one start");
     let small: Vec<f64> = steps.iter().map(|s| 0.1 * s).collect();
-    polish(&cost, u, c, &small, settings, counters)
+    match method {
+        // One Nelder–Mead polish with a small simplex certifies the LM
+        // answer (a kink of the cost, a constraint switching on, where LM's
+        // local model is wrong) and says whether the search converged.
+        Local::LevenbergMarquardt => {
+            let restarts = Settings {
+                restarts: 1,
+                ..settings.clone()
+            };
+            let tiny: Vec<f64> = small.iter().map(|s| 0.1 * s).collect();
+            polish(&cost, u, c, &tiny, &restarts, counters)
+        }
+        Local::NelderMead => polish(&cost, u, c, &small, settings, counters),
+    }
 }
 
 /// Refines the outer parameters from `start` (outer values, SI), no global
