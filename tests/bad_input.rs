@@ -1257,3 +1257,315 @@ fn forward_write_case_into_missing_directory() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ---- encoding ----
+
+#[test]
+fn file_that_is_not_utf8() {
+    // A Latin-1 "é" (byte 0xE9) in the truck's label, line 24: `label = "Tru`
+    // is 12 characters, so the bad byte is column 13.
+    let text = edit(&[("label = \"Truck\"", "label = \"Tru\u{0}ck\"")]);
+    let at = text.find('\u{0}').unwrap();
+    let mut bytes = text.into_bytes();
+    bytes[at] = 0xE9;
+    let dir = test_dir("not-utf8");
+    let file = dir.join("case.toml");
+    std::fs::write(&file, &bytes).unwrap();
+    let report = dir.join("report.html");
+    for args in [
+        vec![OsStr::new("reconstruct"), file.as_os_str()],
+        vec![OsStr::new("validate"), file.as_os_str()],
+        vec![
+            OsStr::new("report"),
+            file.as_os_str(),
+            OsStr::new("-o"),
+            report.as_os_str(),
+        ],
+    ] {
+        let out = run(&args);
+        assert_bad(
+            &out,
+            &[
+                &file.display().to_string(),
+                "not UTF-8",
+                "line 24, column 13",
+                &format!("(byte {at})"),
+            ],
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+// ---- ranges: the impossible is refused naming the accepted range ----
+
+#[test]
+fn protocol_road_friction_out_of_range() {
+    for (value, found) in [
+        ("9223372036854775808", "found 9.223372036854776e18"),
+        ("-5", "found -5"),
+        ("1e18", "found 1e18"),
+        ("0", "found 0"),
+    ] {
+        let text = edit(&[("road_friction = 0.8", &format!("road_friction = {value}"))]);
+        for command in ["reconstruct", "validate"] {
+            rejected_by(
+                command,
+                "road-friction",
+                &text,
+                "`protocol.road_friction`",
+                &[
+                    "expected a tyre–road friction coefficient within (0, 5]",
+                    found,
+                    "line 18, column 1",
+                ],
+            );
+        }
+    }
+}
+
+#[test]
+fn protocol_values_not_finite() {
+    let text = edit(&[("road_friction = 0.8", "road_friction = nan")]);
+    rejected(
+        "road-friction-nan",
+        &text,
+        "protocol.road_friction",
+        &["finite number", "found NaN"],
+    );
+    let text = edit(&[("restitution = 0.04", "restitution = 1.5")]);
+    rejected(
+        "protocol-restitution",
+        &text,
+        "protocol.restitution",
+        &["expected a restitution within [0, 1]", "found 1.5"],
+    );
+}
+
+#[test]
+fn absurd_runout_values() {
+    for (keys, key, expected) in [
+        (
+            "distance = { value = 20.0, sigma = 0.5 }\ndrag = 0.7\nrotation = { value = 1e160, sigma = 10.0 }",
+            "vehicles[0].runout.rotation.value",
+            &["within [-7200, 7200] degrees", "found 1e160"][..],
+        ),
+        (
+            "distance = { value = 20.0, sigma = 0.5 }\ndrag = 1e308",
+            "vehicles[0].runout.drag",
+            &["expected a drag factor within (0, 5]", "found 1e308"],
+        ),
+        (
+            "distance = { value = 1e308, sigma = 0.5 }\ndrag = 0.7",
+            "vehicles[0].runout.distance.value",
+            &["within (0, 100000] m", "found 1e308"],
+        ),
+        (
+            "distance = { value = 20.0, sigma = 1e308 }\ndrag = 0.7",
+            "vehicles[0].runout.distance.sigma",
+            &["no larger than 100000", "found 1e308"],
+        ),
+        (
+            "distance = { value = 20.0, sigma = 0.5 }\nfriction = 1e18\nbraked = 1.0",
+            "vehicles[0].runout.friction",
+            &["within (0, 5]", "found 1e18"],
+        ),
+    ] {
+        rejected("absurd-runout", &truck_runout(keys), key, expected);
+    }
+}
+
+#[test]
+fn absurd_vehicle_values() {
+    for (from, to, key, expected) in [
+        (
+            "mass = 2895.0",
+            "mass = 1e11",
+            "vehicles[0].mass",
+            &["expected a mass within (0, 1e10] kg", "found 1e11"][..],
+        ),
+        (
+            "mass = 2895.0",
+            "mass = { uniform = [2000.0, 1e11] }",
+            "vehicles[0].mass.uniform[1]",
+            &["within (0, 1e10] kg", "found 1e11"],
+        ),
+        (
+            "velocity = [7.64, -3.13, 0.40]",
+            "velocity = [7.64, -3.13e300, 0.40]",
+            "vehicles[0].after.velocity[1]",
+            &["within [-350, 350] m/s", "found -3.13e300"],
+        ),
+        (
+            "velocity_sigma = 0.01",
+            "velocity_sigma = 1e308",
+            "vehicles[0].after.velocity_sigma",
+            &["no larger than 700"],
+        ),
+        (
+            "speed = { min = 0.0, max = 60.0 }",
+            "speed = { min = 0.0, max = 1e308 }",
+            "vehicles[0].speed.max",
+            &["within [-350, 350] m/s"],
+        ),
+        (
+            "heading = { min = -90.0, max = 90.0 }",
+            "heading = { min = -1e160, max = 90.0 }",
+            "vehicles[0].heading.min",
+            &["within [-720, 720] degrees"],
+        ),
+        (
+            "inertia = [2325.0, 14636.0, 18119.0]",
+            "inertia = [2325.0, 14636.0, 1e300]",
+            "vehicles[0].inertia[2]",
+            &["within (0, 1e14] kg·m²"],
+        ),
+        (
+            "angular_velocity = [-1.10, 0.69, 0.27]",
+            "angular_velocity = [-1.10, 0.69, 1e9]",
+            "vehicles[0].after.angular_velocity[2]",
+            &["within [-1000, 1000] rad/s"],
+        ),
+        (
+            "impulse = { value = 35300.0, sigma = 50.0 }",
+            "impulse = { value = 1e200, sigma = 50.0 }",
+            "impact.impulse.value",
+            &["within (0, 1e13] N·s"],
+        ),
+    ] {
+        rejected("absurd-vehicle", &edit(&[(from, to)]), key, expected);
+    }
+}
+
+// ---- ranges: the implausible is accepted with a warning ----
+
+/// Runs `validate` on `text`: not bad input; returns stderr.
+fn accepted(test: &str, text: &str) -> String {
+    let dir = test_dir(test);
+    let file = dir.join("case.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = run([OsStr::new("validate"), file.as_os_str()]);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_ne!(out.status.code(), Some(2), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+    stderr
+}
+
+#[test]
+fn implausible_values_warn_and_are_accepted() {
+    for (from, to, needles) in [
+        // A fixed barrier modelled as a huge mass.
+        (
+            "mass = 2895.0",
+            "mass = 1e7",
+            &[
+                "warning",
+                "key `vehicles[0].mass`",
+                "1e7 is outside the usual 50–60000 kg",
+                "line 25, column 1",
+            ][..],
+        ),
+        // 10⁶ t.
+        (
+            "mass = 2895.0",
+            "mass = 1e9",
+            &["warning", "`vehicles[0].mass`"],
+        ),
+        (
+            "velocity = [7.64, -3.13, 0.40]",
+            "velocity = [120.0, -3.13, 0.40]",
+            &[
+                "warning",
+                "`vehicles[0].after.velocity[0]`",
+                "outside the usual -100–100 m/s",
+            ],
+        ),
+        (
+            "road_friction = 0.8",
+            "road_friction = 0.02",
+            &["warning", "`protocol.road_friction`"],
+        ),
+    ] {
+        let stderr = accepted("implausible", &edit(&[(from, to)]));
+        for n in needles {
+            assert!(
+                stderr.contains(n),
+                "stderr does not contain {n:?}:\n{stderr}"
+            );
+        }
+    }
+}
+
+#[test]
+fn plausible_values_do_not_warn() {
+    // A 44 t truck on ice: nothing unusual.
+    let text = edit(&[
+        ("mass = 2895.0", "mass = 44000.0"),
+        ("road_friction = 0.8", "road_friction = 0.05"),
+    ]);
+    let stderr = accepted("plausible", &text);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let stderr = accepted("seed-plausible", SEED);
+    assert!(!stderr.contains("warning"), "{stderr}");
+}
+
+// ---- long keys and lines are shortened ----
+
+#[test]
+fn a_20000_part_dotted_key_is_not_echoed() {
+    let key = format!("a{}", ".b".repeat(20_000));
+    let text = format!("{key} = 1\n{SEED}");
+    let stderr = rejected_by("reconstruct", "long-dotted", &text, "line 1", &["…"]);
+    assert!(stderr.len() < 2_000, "{} bytes:\n{stderr}", stderr.len());
+    for line in stderr.lines() {
+        assert!(
+            line.chars().count() <= 200,
+            "a line of {} characters",
+            line.chars().count()
+        );
+    }
+}
+
+#[test]
+fn a_long_unknown_key_is_shortened() {
+    let long = "k".repeat(500);
+    let text = edit(&[(
+        "model = \"rigid3d\"",
+        &format!("model = \"rigid3d\"\n{long} = 1"),
+    )]);
+    let stderr = rejected_by(
+        "reconstruct",
+        "long-key",
+        &text,
+        "unknown key; expected one of",
+        &["…`", "line 11, column 1"],
+    );
+    assert!(!stderr.contains(&long), "{stderr}");
+    let key = stderr.split('`').nth(1).expect("a key in backquotes");
+    assert_eq!(key.chars().count(), 120, "{key}");
+}
+
+#[test]
+fn unknown_key_and_wrong_type_are_located() {
+    rejected(
+        "unknown-located",
+        &edit(&[("label = \"Car\"", "label = \"Car\"\ncolour = \"red\"")]),
+        "vehicles[1].colour",
+        &[
+            "unknown key; expected one of `label`, `mass`",
+            "line 39, column 1",
+        ],
+    );
+    rejected(
+        "wrong-type-located",
+        &edit(&[(
+            "velocity = [7.64, -3.13, 0.40]",
+            "velocity = [7.64, \"x\", 0.40]",
+        )]),
+        "vehicles[0].after.velocity[1]",
+        &[
+            "expected a number, found the string \"x\"",
+            "line 32, column 19",
+        ],
+    );
+}

@@ -1,17 +1,26 @@
 //! Case files: the TOML a user writes (`docs/case-format.md`), read into a
-//! validated [`Case`]. Every error names the file, the key and what was expected.
+//! validated [`Case`]. Every error names the file, the key and what was
+//! expected, and where the key is.
+//!
+//! `parse` reads (bytes → text → raw → case); `diagnostics` turns reader
+//! errors into located messages; `raw` mirrors the keys; `validate` checks
+//! meaning, units and shapes by section; `ranges` holds the accepted and
+//! plausible range of each kind of number.
 
+mod diagnostics;
 mod error;
 mod parse;
+pub(crate) mod ranges;
 pub mod raw;
 pub mod synthetic;
+mod validate;
 
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-pub use error::CaseError;
-pub use parse::{from_str, read};
+pub use error::{CaseError, Location};
+pub use parse::{from_str, read, read_text};
 
 use crate::physics::RigidBody;
 use crate::physics::runout::Uncertain;
@@ -346,6 +355,23 @@ pub struct Case {
     pub uncertain: Vec<UncertainInput>,
     /// Priors on derived quantities.
     pub priors: Priors,
+    /// `[protocol]`: what a simulator states, recorded but not fitted.
+    pub protocol: Protocol,
+    /// Values that are possible but unusual (outside the plausible ranges
+    /// of `docs/case-format.md`), each naming the file and the key; shown
+    /// when the case is loaded.
+    pub warnings: Vec<String>,
+}
+
+/// `[protocol]`: what a simulator's protocol states; recorded, not fitted.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Protocol {
+    /// The simulator and version.
+    pub software: Option<String>,
+    /// The restitution coefficient set in the simulator.
+    pub restitution: Option<f64>,
+    /// The tyre–road friction coefficient set in the simulator.
+    pub road_friction: Option<f64>,
 }
 
 impl Case {

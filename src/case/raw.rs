@@ -223,3 +223,115 @@ pub struct RawEdr {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_v_sigma: Option<Value>,
 }
+
+/// The keys a table of the case file accepts at `path` (table names, no
+/// indices: `["vehicles", "after"]`), read from the raw structure's derived
+/// `Deserialize`, so that messages list exactly what serde accepts.
+pub fn keys_at(path: &[&str]) -> Option<&'static [&'static str]> {
+    Some(match path {
+        [] => fields::<RawCase>(),
+        ["truth"] => fields::<RawTruth>(),
+        ["protocol"] => fields::<RawProtocol>(),
+        ["impact"] => fields::<RawImpact>(),
+        ["priors"] => fields::<RawPriors>(),
+        ["vehicles"] => fields::<RawVehicle>(),
+        ["vehicles", "after"] => fields::<RawAfter>(),
+        ["vehicles", "runout"] => fields::<RawRunout>(),
+        ["vehicles", "edr"] => fields::<RawEdr>(),
+        _ => return None,
+    })
+}
+
+const STRING: &str = "a string";
+const NUMBER: &str = "a number";
+const NUMBERS: &str = "an array of numbers";
+const TABLE: &str = "a table";
+
+/// What the key at `path` (table and key names, no indices) holds, or with
+/// `element` each element of it, for a message about a value of the wrong
+/// type. Keys read as a TOML value (several forms) are checked in validation
+/// and are not listed.
+pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
+    let whole = match path {
+        ["name" | "description" | "model"] => STRING,
+        ["truth" | "protocol" | "impact" | "priors"] => TABLE,
+        ["vehicles"] if element => return Some("a [[vehicles]] table"),
+        ["vehicles"] => "an array of [[vehicles]] tables",
+        ["truth", "speeds" | "headings" | "impulse"] => NUMBERS,
+        ["protocol", "software"] => STRING,
+        ["protocol", "restitution" | "road_friction"] => NUMBER,
+        ["impact", "impulse_vector"] => NUMBERS,
+        ["impact", "theta" | "theta_b"] => NUMBER,
+        ["impact", "ratio"] => STRING,
+        ["vehicles", "label"] => STRING,
+        ["vehicles", "inertia" | "contact"] => "an array",
+        ["vehicles", "after" | "runout" | "edr"] => TABLE,
+        ["vehicles", "length" | "width"] => NUMBER,
+        ["vehicles", "after", "frame"] => STRING,
+        ["vehicles", "after", "velocity" | "angular_velocity"] => NUMBERS,
+        ["vehicles", "edr", "delta_v"] => NUMBERS,
+        _ => return None,
+    };
+    match (element, whole) {
+        (false, w) => Some(w),
+        (true, NUMBERS) => Some(NUMBER),
+        (true, _) => None,
+    }
+}
+
+/// The field names `T`'s derived `Deserialize` passes to `deserialize_struct`.
+fn fields<'de, T: Deserialize<'de>>() -> &'static [&'static str] {
+    use serde::de::{Error, Visitor};
+    struct Probe<'a>(&'a mut &'static [&'static str]);
+    impl<'de> serde::Deserializer<'de> for Probe<'_> {
+        type Error = serde::de::value::Error;
+        fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value, Self::Error> {
+            Err(Error::custom("not a struct"))
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _: &'static str,
+            fields: &'static [&'static str],
+            _: V,
+        ) -> Result<V::Value, Self::Error> {
+            *self.0 = fields;
+            Err(Error::custom("probed"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string
+            bytes byte_buf option unit unit_struct newtype_struct seq tuple
+            tuple_struct map enum identifier ignored_any
+        }
+    }
+    let mut fields: &'static [&'static str] = &[];
+    let _ = T::deserialize(Probe(&mut fields));
+    fields
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_are_read_from_the_structures() {
+        assert_eq!(
+            keys_at(&["truth"]),
+            Some(&["speeds", "headings", "impulse"][..])
+        );
+        let vehicle = keys_at(&["vehicles"]).unwrap();
+        assert!(vehicle.contains(&"mass") && vehicle.contains(&"runout"));
+        assert_eq!(vehicle.len(), 14);
+        assert_eq!(keys_at(&["vehicles", "mass"]), None);
+    }
+
+    #[test]
+    fn every_typed_key_says_what_it_holds() {
+        assert_eq!(expected_at(&["model"], false), Some("a string"));
+        assert_eq!(
+            expected_at(&["vehicles", "after", "velocity"], true),
+            Some("a number")
+        );
+        // A key of several forms is checked in validation, not here.
+        assert_eq!(expected_at(&["vehicles", "mass"], false), None);
+    }
+}

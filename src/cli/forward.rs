@@ -301,6 +301,7 @@ pub fn run(args: ForwardArgs) -> ExitCode {
         Ok(case) => case,
         Err(e) => return fail(&e.to_string()),
     };
+    super::warn(&case.warnings);
     let (collision, source) = match precrash::forward::collision(&case) {
         Ok(x) => x,
         Err(e) => return fail(&e.to_string()),

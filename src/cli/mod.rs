@@ -39,6 +39,13 @@ pub(crate) fn fail(message: &str) -> ExitCode {
     ExitCode::from(BAD_INPUT)
 }
 
+/// Prints a loaded case's warnings (unusual values) on stderr.
+pub(crate) fn warn(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("precrash: warning: {w}");
+    }
+}
+
 /// A Monte Carlo progress bar on stderr for `samples`, only when stderr is
 /// a terminal and not `--quiet`.
 pub(crate) fn monte_carlo_bar(

@@ -107,6 +107,7 @@ pub fn run(args: ReconstructArgs) -> ExitCode {
         Ok(case) => case,
         Err(e) => return fail(&e.to_string()),
     };
+    super::warn(&case.warnings);
     if let Some(m) = c.model {
         case.model = m;
     }

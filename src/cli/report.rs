@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use precrash::case::{self, CaseError, ModelKind};
+use precrash::case::{self, ModelKind};
 use precrash::report::analysis::{self, Options};
 use precrash::report::html::{self, ReportInput};
 
@@ -115,22 +115,15 @@ pub fn run(args: ReportArgs) -> ExitCode {
         Err(e) => return fail(&e.to_string()),
     };
     // The exact text is hashed and shown, and the same text is parsed.
-    let text = match std::fs::read_to_string(&c.case) {
+    let text = match case::read_text(&c.case) {
         Ok(t) => t,
-        Err(source) => {
-            return fail(
-                &CaseError::Io {
-                    file: c.case.clone(),
-                    source,
-                }
-                .to_string(),
-            );
-        }
+        Err(e) => return fail(&e.to_string()),
     };
     let mut case = match case::from_str(&text, &c.case) {
         Ok(case) => case,
         Err(e) => return fail(&e.to_string()),
     };
+    super::warn(&case.warnings);
     if let Some(m) = c.model {
         case.model = m;
     }

@@ -97,6 +97,7 @@ pub fn run(args: ValidateArgs) -> ExitCode {
         Ok(p) => p,
         Err(e) => return fail(&e.to_string()),
     };
+    super::warn(&protocol.warnings);
     let report = validate::validate(&protocol.run, &c.options);
     if c.json {
         print_json(&output::validate_json(&report));

@@ -29,7 +29,6 @@ use std::path::Path;
 
 use nalgebra::{Vector2, Vector3};
 
-use crate::case::raw::RawCase;
 use crate::case::{
     self, AngularVelocity, Case, CaseError, ImpulseMagnitude, Measured, Quantity, Restitution,
     VelocityFrame,
@@ -212,27 +211,19 @@ pub struct CaseRun {
     pub model: &'static str,
     /// `[protocol] software`, where given.
     pub software: Option<String>,
+    /// The case's warnings (unusual values), each naming the file and key.
+    pub warnings: Vec<String>,
 }
 
 /// Reads a case file as a protocol ([`from_case`]).
 pub fn read_case(path: &Path) -> Result<CaseRun, CaseError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
-    let case = case::from_str(&text, path)?;
-    // The case is valid TOML with known keys (just checked); `[protocol]` is
-    // recorded there but not kept in a `Case`, so it is read from the raw form.
-    let protocol = toml::from_str::<RawCase>(&text)
-        .ok()
-        .and_then(|r| r.protocol);
-    let simulator_restitution = protocol.as_ref().and_then(|p| p.restitution);
-    let software = protocol.and_then(|p| p.software);
-    let run = from_case(&case, simulator_restitution)?;
+    let case = case::read(path)?;
+    let run = from_case(&case, case.protocol.restitution)?;
     Ok(CaseRun {
         run,
         model: case.model.name(),
-        software,
+        software: case.protocol.software,
+        warnings: case.warnings,
     })
 }
 

@@ -1,0 +1,348 @@
+//! The forms an input number takes (a number, `{ value, sigma }`,
+//! `{ uniform = [lo, hi] }`, `{ min, max }`, a list of σ) and their checks.
+
+use toml::Value;
+
+use super::{Validator, describe};
+use crate::case::ranges::Range;
+use crate::case::{CaseError, InputKey, Measured, Quantity, Spread, UncertainInput};
+use crate::physics::runout::Uncertain;
+
+/// The forms an input number can take.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Input {
+    Exact(f64),
+    Bounds { min: f64, max: f64 },
+    Normal { value: f64, sigma: f64 },
+    Uniform { lo: f64, hi: f64 },
+}
+
+impl Validator<'_> {
+    /// An input number: a number, `{ value, sigma }` (normal) or
+    /// `{ uniform = [lo, hi] }`; with `bounds`, also `{ min, max }` (unknown).
+    /// Any other mix of keys is ambiguous and an error.
+    pub(super) fn input(
+        &self,
+        v: &Value,
+        key: &str,
+        what: &str,
+        unit: &str,
+        bounds: bool,
+    ) -> Result<Input, CaseError> {
+        let forms = if bounds {
+            format!(
+                "{what} when known, {{ min, max }} ({unit}) when unknown, or {{ value, sigma }} / {{ uniform = [lo, hi] }} when known but uncertain"
+            )
+        } else {
+            format!("{what}, or {{ value, sigma }} / {{ uniform = [lo, hi] }} when uncertain")
+        };
+        let t = match v {
+            Value::Table(t) => t,
+            Value::Float(_) | Value::Integer(_) => {
+                return Ok(Input::Exact(self.number(v, key, &forms)?));
+            }
+            other => {
+                let lead = if forms.starts_with("a number") {
+                    ""
+                } else {
+                    "a number: "
+                };
+                return Err(self.err(
+                    key,
+                    format!("expected {lead}{forms}, found {}", describe(other)),
+                ));
+            }
+        };
+        let keys: Vec<&str> = t.keys().map(String::as_str).collect();
+        let get = |k: &str| -> Result<f64, CaseError> {
+            let key = format!("{key}.{k}");
+            let x = t
+                .get(k)
+                .ok_or_else(|| self.err(&key, format!("missing; expected {forms}")))?;
+            self.number(x, &key, &format!("a finite number ({unit})"))
+        };
+        let mut sorted = keys.clone();
+        sorted.sort_unstable();
+        match sorted[..] {
+            ["max", "min"] if bounds => {
+                let (min, max) = (get("min")?, get("max")?);
+                if min > max {
+                    return Err(self.err(
+                        key,
+                        format!("expected min ≤ max, found min {min} > max {max}"),
+                    ));
+                }
+                Ok(Input::Bounds { min, max })
+            }
+            ["sigma", "value"] => {
+                let value = get("value")?;
+                let sigma = get("sigma")?;
+                if sigma <= 0.0 {
+                    return Err(self.err(
+                        &format!("{key}.sigma"),
+                        format!("expected a standard deviation in {unit} > 0, found {sigma}"),
+                    ));
+                }
+                Ok(Input::Normal { value, sigma })
+            }
+            ["uniform"] => {
+                let k = format!("{key}.uniform");
+                let Some(Value::Array(a)) = t.get("uniform") else {
+                    return Err(self.err(&k, format!("expected [lo, hi] in {unit}")));
+                };
+                if a.len() != 2 {
+                    return Err(self.err(
+                        &k,
+                        format!("expected [lo, hi] in {unit}, found {} value(s)", a.len()),
+                    ));
+                }
+                let lo = self.number(
+                    &a[0],
+                    &format!("{k}[0]"),
+                    &format!("a finite number ({unit})"),
+                )?;
+                let hi = self.number(
+                    &a[1],
+                    &format!("{k}[1]"),
+                    &format!("a finite number ({unit})"),
+                )?;
+                if lo >= hi {
+                    return Err(self.err(&k, format!("expected lo < hi, found [{lo}, {hi}]")));
+                }
+                Ok(Input::Uniform { lo, hi })
+            }
+            _ => {
+                let allowed: &[&str] = if bounds {
+                    &["min", "max", "value", "sigma", "uniform"]
+                } else {
+                    &["value", "sigma", "uniform"]
+                };
+                if let Some(bad) = keys.iter().find(|k| !allowed.contains(k)) {
+                    return Err(self.err(
+                        &format!("{key}.{bad}"),
+                        format!("unknown key; expected one of {allowed:?}: {forms}"),
+                    ));
+                }
+                // One key of a pair alone names the missing one.
+                for (a, b) in [
+                    ("min", "max"),
+                    ("max", "min"),
+                    ("value", "sigma"),
+                    ("sigma", "value"),
+                ] {
+                    if sorted == [a] && (bounds || !a.starts_with('m')) {
+                        return Err(
+                            self.err(&format!("{key}.{b}"), format!("missing; expected {forms}"))
+                        );
+                    }
+                }
+                Err(self.err(key, format!("ambiguous table with keys {keys:?}: {{ min, max }} marks an unknown, {{ value, sigma }} and {{ uniform }} a known but uncertain input; expected {forms}")))
+            }
+        }
+    }
+
+    /// Records an uncertain input; returns its nominal value.
+    pub(super) fn nominal(
+        &self,
+        input: Input,
+        key: InputKey,
+        to_si: f64,
+        uncertain: &mut Vec<UncertainInput>,
+    ) -> Option<f64> {
+        match input {
+            Input::Exact(x) => Some(x * to_si),
+            Input::Bounds { .. } => None,
+            Input::Normal { value, sigma } => {
+                uncertain.push(UncertainInput {
+                    key,
+                    nominal: value * to_si,
+                    spread: Spread::Normal {
+                        sigma: sigma * to_si,
+                    },
+                });
+                Some(value * to_si)
+            }
+            Input::Uniform { lo, hi } => {
+                let (lo, hi) = (lo * to_si, hi * to_si);
+                uncertain.push(UncertainInput {
+                    key,
+                    nominal: 0.5 * (lo + hi),
+                    spread: Spread::Uniform { lo, hi },
+                });
+                Some(0.5 * (lo + hi))
+            }
+        }
+    }
+
+    /// A number (known) or `{ min, max }` (unknown within bounds).
+    pub(super) fn quantity(&self, v: &Value, key: &str, unit: &str) -> Result<Quantity, CaseError> {
+        let expected =
+            format!("a number ({unit}) when known, or {{ min, max }} ({unit}) when unknown");
+        match v {
+            Value::Table(t) => {
+                self.table_keys(t, key, &["min", "max"])?;
+                let get = |k: &str| -> Result<f64, CaseError> {
+                    let key = format!("{key}.{k}");
+                    let x = t
+                        .get(k)
+                        .ok_or_else(|| self.err(&key, format!("missing; expected {expected}")))?;
+                    self.number(x, &key, &format!("a finite number ({unit})"))
+                };
+                let (min, max) = (get("min")?, get("max")?);
+                if min > max {
+                    return Err(self.err(
+                        key,
+                        format!("expected min ≤ max, found min {min} > max {max}"),
+                    ));
+                }
+                Ok(Quantity::Bounded { min, max })
+            }
+            other => Ok(Quantity::Known(self.number(other, key, &expected)?)),
+        }
+    }
+
+    /// σ: one number for all components or one per component, each > 0
+    /// and no wider than `range`.
+    pub(super) fn sigmas(
+        &self,
+        v: Option<Value>,
+        key: &str,
+        n: usize,
+        unit: &str,
+        range: &Range,
+    ) -> Result<Vec<f64>, CaseError> {
+        let expected = format!("a standard deviation in {unit} (> 0), or a list of {n}");
+        let v = self.required(v, key, &expected)?;
+        let list = match &v {
+            Value::Array(a) => {
+                if a.len() != n {
+                    return Err(self.err(
+                        key,
+                        format!("expected {expected}, found {} value(s)", a.len()),
+                    ));
+                }
+                a.iter()
+                    .enumerate()
+                    .map(|(j, x)| self.number(x, &format!("{key}[{j}]"), &expected))
+                    .collect::<Result<Vec<_>, _>>()?
+            }
+            other => vec![self.number(other, key, &expected)?; n],
+        };
+        for (j, s) in list.iter().enumerate() {
+            let key = if matches!(v, Value::Array(_)) {
+                format!("{key}[{j}]")
+            } else {
+                key.to_string()
+            };
+            self.range_sigma(*s, &key, range)?;
+            if *s <= 0.0 {
+                return Err(self.err(
+                    &key,
+                    format!("expected a standard deviation in {unit} > 0, found {s}"),
+                ));
+            }
+        }
+        Ok(list)
+    }
+
+    /// A measurement: `{ value, sigma }` with σ > 0. A bare number (no σ)
+    /// or a range (`{ uniform }`, `{ min, max }`) is an error saying so.
+    pub(super) fn measured(&self, v: &Value, key: &str, unit: &str) -> Result<Measured, CaseError> {
+        let expected = format!("a measurement {{ value, sigma }} in {unit}");
+        match v {
+            Value::Table(t) => {
+                let (value, sigma) = self.value_sigma(t, key, unit, &expected)?;
+                Ok(Measured { value, sigma })
+            }
+            Value::Float(_) | Value::Integer(_) => Err(self.err(
+                key,
+                format!(
+                    "expected {expected}, found the bare number {}: evidence needs its standard deviation",
+                    describe(v)
+                ),
+            )),
+            other => Err(self.err(
+                key,
+                format!("expected {expected}, found {}", describe(other)),
+            )),
+        }
+    }
+
+    /// A number (exact) or `{ value, sigma }`; `unit` "1" is dimensionless.
+    pub(super) fn uncertain(
+        &self,
+        v: &Value,
+        key: &str,
+        what: &str,
+        unit: &str,
+    ) -> Result<Uncertain, CaseError> {
+        let expected = format!("{what}: a number, or {{ value, sigma }} when uncertain");
+        match v {
+            Value::Table(t) => {
+                let (value, sigma) = self.value_sigma(t, key, unit, &expected)?;
+                Ok(Uncertain::new(value, sigma))
+            }
+            Value::Float(_) | Value::Integer(_) => {
+                Ok(Uncertain::exact(self.number(v, key, &expected)?))
+            }
+            other => Err(self.err(
+                key,
+                format!("expected {expected}, found {}", describe(other)),
+            )),
+        }
+    }
+
+    /// The `{ value, sigma }` table of [`Self::measured`] and
+    /// [`Self::uncertain`]: exactly these two keys, finite numbers, σ > 0.
+    /// `expected` describes the whole key; `unit` "1" is dimensionless.
+    pub(super) fn value_sigma(
+        &self,
+        t: &toml::Table,
+        key: &str,
+        unit: &str,
+        expected: &str,
+    ) -> Result<(f64, f64), CaseError> {
+        let in_unit = if unit == "1" {
+            String::new()
+        } else {
+            format!(" in {unit}")
+        };
+        let range = if t.contains_key("uniform") {
+            Some("a uniform range { uniform = [lo, hi] }")
+        } else if t.contains_key("min") || t.contains_key("max") {
+            Some("bounds { min, max }")
+        } else {
+            None
+        };
+        if let Some(range) = range {
+            return Err(self.err(
+                key,
+                format!(
+                    "expected {expected}, found {range}: a range is not accepted here; give the value with its standard deviation"
+                ),
+            ));
+        }
+        if let Some(bad) = t.keys().find(|k| !matches!(k.as_str(), "value" | "sigma")) {
+            return Err(self.err(
+                &format!("{key}.{bad}"),
+                format!("unknown key; expected {expected}"),
+            ));
+        }
+        let get = |k: &str| -> Result<f64, CaseError> {
+            let key = format!("{key}.{k}");
+            let x = t
+                .get(k)
+                .ok_or_else(|| self.err(&key, format!("missing; expected {expected}")))?;
+            self.number(x, &key, &format!("a finite number{in_unit}"))
+        };
+        let value = get("value")?;
+        let sigma = get("sigma")?;
+        if sigma <= 0.0 {
+            return Err(self.err(
+                &format!("{key}.sigma"),
+                format!("expected a standard deviation{in_unit} > 0, found {sigma}"),
+            ));
+        }
+        Ok((value, sigma))
+    }
+}

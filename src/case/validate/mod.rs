@@ -1,0 +1,291 @@
+//! Validation of a [`RawCase`] into a [`Case`]: units, shapes, and the range
+//! of every number ([`super::ranges`]). The input forms are in `forms`, the
+//! sections in `vehicle` and `impact`.
+
+mod forms;
+mod impact;
+mod vehicle;
+
+use std::cell::RefCell;
+use std::path::Path;
+
+use toml::Value;
+
+use super::diagnostics::clip;
+use super::ranges::{self, Range, num};
+use super::raw::{RawCase, RawProtocol, RawVehicle};
+use super::{Case, CaseError, Measured, ModelKind, Protocol};
+use crate::physics::runout::Uncertain;
+
+pub(crate) use forms::Input;
+
+/// Validates `raw`, read from `file`; also returns the warnings, each as
+/// (key, message).
+pub(crate) fn case(raw: RawCase, file: &Path) -> Result<(Case, Vec<(String, String)>), CaseError> {
+    let v = Validator {
+        file,
+        warnings: RefCell::new(Vec::new()),
+    };
+    let case = v.case(raw)?;
+    Ok((case, v.warnings.into_inner()))
+}
+
+pub(crate) struct Validator<'a> {
+    file: &'a Path,
+    /// Implausible but possible values: (key, message).
+    warnings: RefCell<Vec<(String, String)>>,
+}
+
+/// A TOML value as found, for messages.
+fn describe(v: &Value) -> String {
+    match v {
+        Value::String(s) => format!("the string {:?}", clip(s, 60)),
+        Value::Integer(i) => format!("{i}"),
+        Value::Float(f) => num(*f),
+        Value::Boolean(b) => format!("{b}"),
+        Value::Datetime(d) => format!("the date {d}"),
+        Value::Array(a) => format!("an array of {} elements", a.len()),
+        Value::Table(t) => {
+            let keys: Vec<String> = t.keys().map(|k| clip(k, 40)).collect();
+            format!("a table with keys {}", clip(&format!("{keys:?}"), 120))
+        }
+    }
+}
+
+impl Validator<'_> {
+    fn err(&self, key: &str, expected: impl Into<String>) -> CaseError {
+        CaseError::invalid(self.file, key, expected)
+    }
+
+    fn required<T>(&self, v: Option<T>, key: &str, expected: &str) -> Result<T, CaseError> {
+        v.ok_or_else(|| self.err(key, format!("missing; expected {expected}")))
+    }
+
+    fn finite(&self, x: f64, key: &str, expected: &str) -> Result<f64, CaseError> {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(key, format!("expected {expected}, found {x}")))
+        }
+    }
+
+    fn positive(&self, x: f64, key: &str, expected: &str) -> Result<f64, CaseError> {
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(key, format!("expected {expected} (> 0), found {x}")))
+        }
+    }
+
+    fn number(&self, v: &Value, key: &str, expected: &str) -> Result<f64, CaseError> {
+        let x = match v {
+            Value::Float(f) => *f,
+            Value::Integer(i) => *i as f64,
+            other => {
+                return Err(self.err(
+                    key,
+                    format!("expected {expected}, found {}", describe(other)),
+                ));
+            }
+        };
+        self.finite(x, key, expected)
+    }
+
+    fn vector(
+        &self,
+        v: &[f64],
+        key: &str,
+        lens: &[usize],
+        expected: &str,
+    ) -> Result<Vec<f64>, CaseError> {
+        if !lens.contains(&v.len()) {
+            return Err(self.err(
+                key,
+                format!("expected {expected}, found {} component(s)", v.len()),
+            ));
+        }
+        for (i, x) in v.iter().enumerate() {
+            self.finite(*x, &format!("{key}[{i}]"), "a finite number")?;
+        }
+        Ok(v.to_vec())
+    }
+
+    fn table_keys(&self, t: &toml::Table, key: &str, allowed: &[&str]) -> Result<(), CaseError> {
+        for k in t.keys() {
+            if !allowed.contains(&k.as_str()) {
+                return Err(self.err(
+                    &format!("{key}.{k}"),
+                    format!("unknown key; expected one of {allowed:?}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// `x` within `r`: an error naming the accepted range outside it, a
+    /// warning outside the plausible range.
+    fn range(&self, x: f64, key: &str, r: &Range) -> Result<f64, CaseError> {
+        if !r.accepts(x) {
+            return Err(self.err(
+                key,
+                format!(
+                    "expected {} within {} (docs/case-format.md, \"Ranges\"), found {}",
+                    r.what,
+                    r.accepted(),
+                    num(x)
+                ),
+            ));
+        }
+        if !r.plausible(x) {
+            self.warnings.borrow_mut().push((
+                key.to_string(),
+                format!(
+                    "{} is outside the usual {} for {}; accepted, check it",
+                    num(x),
+                    r.usual_range(),
+                    r.what
+                ),
+            ));
+        }
+        Ok(x)
+    }
+
+    /// A standard deviation no wider than `r`'s accepted range.
+    fn range_sigma(&self, s: f64, key: &str, r: &Range) -> Result<f64, CaseError> {
+        if s > r.max_sigma() {
+            return Err(self.err(
+                key,
+                format!(
+                    "expected a standard deviation of {} no larger than {} (the width of its accepted range {}), found {}",
+                    r.what,
+                    num(r.max_sigma()),
+                    r.accepted(),
+                    num(s)
+                ),
+            ));
+        }
+        Ok(s)
+    }
+
+    /// Each number of an input form within `r`. Bounds `{ min, max }` mark
+    /// a search range, not a value: they are checked but never warned about.
+    fn range_input(&self, input: &Input, key: &str, r: &Range) -> Result<(), CaseError> {
+        match *input {
+            Input::Exact(x) => {
+                self.range(x, key, r)?;
+            }
+            Input::Bounds { min, max } => {
+                for (x, k) in [(min, "min"), (max, "max")] {
+                    if !r.accepts(x) {
+                        self.range(x, &format!("{key}.{k}"), r)?;
+                    }
+                }
+            }
+            Input::Normal { value, sigma } => {
+                self.range(value, &format!("{key}.value"), r)?;
+                self.range_sigma(sigma, &format!("{key}.sigma"), r)?;
+            }
+            Input::Uniform { lo, hi } => {
+                self.range(lo, &format!("{key}.uniform[0]"), r)?;
+                self.range(hi, &format!("{key}.uniform[1]"), r)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A measurement `{ value, sigma }` within `r`.
+    fn range_measured(&self, m: Measured, key: &str, r: &Range) -> Result<Measured, CaseError> {
+        self.range(m.value, &format!("{key}.value"), r)?;
+        self.range_sigma(m.sigma, &format!("{key}.sigma"), r)?;
+        Ok(m)
+    }
+
+    /// A number (σ 0) or `{ value, sigma }` within `r`.
+    fn range_uncertain(&self, u: Uncertain, key: &str, r: &Range) -> Result<Uncertain, CaseError> {
+        if u.sigma == 0.0 {
+            self.range(u.value, key, r)?;
+        } else {
+            self.range_measured(
+                Measured {
+                    value: u.value,
+                    sigma: u.sigma,
+                },
+                key,
+                r,
+            )?;
+        }
+        Ok(u)
+    }
+
+    /// Each component `key[j]` within `r`.
+    fn range_all(&self, v: &[f64], key: &str, r: &Range) -> Result<(), CaseError> {
+        for (j, x) in v.iter().enumerate() {
+            self.range(*x, &format!("{key}[{j}]"), r)?;
+        }
+        Ok(())
+    }
+
+    fn case(&self, raw: RawCase) -> Result<Case, CaseError> {
+        let name = self.required(raw.name, "name", "a string naming the case")?;
+        if name.trim().is_empty() {
+            return Err(self.err("name", "expected a non-empty string"));
+        }
+        let model = self.required(raw.model, "model", "\"rigid3d\" or \"ntb-ratio\"")?;
+        let model = ModelKind::from_name(&model).ok_or_else(|| {
+            self.err(
+                "model",
+                format!("expected \"rigid3d\" or \"ntb-ratio\", found {model:?}"),
+            )
+        })?;
+        let vehicles =
+            self.required(raw.vehicles, "vehicles", "exactly two [[vehicles]] tables")?;
+        let n = vehicles.len();
+        let Ok([v1, v2]) = <[RawVehicle; 2]>::try_from(vehicles) else {
+            return Err(self.err(
+                "vehicles",
+                format!("expected exactly two [[vehicles]] tables, found {n}"),
+            ));
+        };
+        let mut uncertain = Vec::new();
+        let vehicles = [
+            self.vehicle(v1, 0, &mut uncertain)?,
+            self.vehicle(v2, 1, &mut uncertain)?,
+        ];
+        let impact = self.impact(raw.impact.unwrap_or_default(), &mut uncertain)?;
+        let priors = self.priors(raw.priors.unwrap_or_default(), &impact)?;
+        let truth = self.truth(raw.truth.unwrap_or_default())?;
+        let protocol = self.protocol(raw.protocol.unwrap_or_default())?;
+        Ok(Case {
+            source: self.file.to_path_buf(),
+            name,
+            description: raw.description,
+            model,
+            vehicles,
+            impact,
+            truth,
+            uncertain,
+            priors,
+            protocol,
+            warnings: Vec::new(),
+        })
+    }
+
+    fn protocol(&self, p: RawProtocol) -> Result<Protocol, CaseError> {
+        let number = |x: Option<f64>, key: &str, r: &Range| -> Result<Option<f64>, CaseError> {
+            x.map(|x| {
+                self.finite(x, key, &format!("{} (a finite number)", r.what))?;
+                self.range(x, key, r)
+            })
+            .transpose()
+        };
+        Ok(Protocol {
+            software: p.software,
+            restitution: number(p.restitution, "protocol.restitution", &ranges::RESTITUTION)?,
+            road_friction: number(
+                p.road_friction,
+                "protocol.road_friction",
+                &ranges::ROAD_FRICTION,
+            )?,
+        })
+    }
+}

@@ -1,0 +1,459 @@
+//! `[[vehicles]]`: mass, inertia, speed, heading, contact, the outline,
+//! `[vehicles.after]` and the evidence (run-out, departure, EDR, crush).
+
+use nalgebra::Vector3;
+
+use super::{Input, Validator};
+use crate::case::ranges;
+use crate::case::raw::{RawAfter, RawEdr, RawRunout, RawVehicle};
+use crate::case::{
+    After, AngularVelocity, CaseError, Evidence, InputKey, Measured, Quantity, Runout,
+    UncertainInput, Vehicle, VelocityFrame,
+};
+use crate::physics::RigidBody;
+use crate::physics::runout::{self, Uncertain};
+use crate::units;
+
+impl Validator<'_> {
+    pub(super) fn vehicle(
+        &self,
+        v: RawVehicle,
+        i: usize,
+        uncertain: &mut Vec<UncertainInput>,
+    ) -> Result<Vehicle, CaseError> {
+        let k = |s: &str| format!("vehicles[{i}].{s}");
+        let label = self.required(v.label, &k("label"), "a string naming the vehicle")?;
+        let positive_input = |x: Option<f64>,
+                              input: &Input,
+                              key: &str,
+                              what: &str|
+         -> Result<f64, CaseError> {
+            let x = x.expect("not a bounds form");
+            let low = match *input {
+                Input::Normal { value, sigma } => value - 3.0 * sigma,
+                Input::Uniform { lo, .. } => lo,
+                _ => x,
+            };
+            match *input {
+                _ if x > 0.0 && low > 0.0 => Ok(x),
+                Input::Exact(x) => Err(self.err(key, format!("expected {what} (> 0), found {x}"))),
+                _ => Err(self.err(key, format!("expected {what} (> 0) also 3σ below its value and over its whole uniform range, found {input:?}"))),
+            }
+        };
+        let mass = self.required(v.mass, &k("mass"), "the mass in kg")?;
+        let mass_input = self.input(&mass, &k("mass"), "the mass in kg (> 0)", "kg", false)?;
+        let mass = self.nominal(mass_input, InputKey::Mass(i), 1.0, uncertain);
+        let mass = positive_input(mass, &mass_input, &k("mass"), "the mass in kg")?;
+        self.range_input(&mass_input, &k("mass"), &ranges::MASS)?;
+        let inertia = self.required(v.inertia, &k("inertia"), "[roll, pitch, yaw] in kg·m²")?;
+        if inertia.len() != 3 {
+            return Err(self.err(
+                &k("inertia"),
+                format!(
+                    "expected [roll, pitch, yaw] in kg·m², found {} component(s)",
+                    inertia.len()
+                ),
+            ));
+        }
+        let mut inertia_v = Vector3::zeros();
+        for (j, x) in inertia.iter().enumerate() {
+            let key = format!("{}[{j}]", k("inertia"));
+            let input = self.input(
+                x,
+                &key,
+                "a moment of inertia in kg·m² (> 0)",
+                "kg·m²",
+                false,
+            )?;
+            let nominal = self.nominal(input, InputKey::Inertia(i, j), 1.0, uncertain);
+            inertia_v[j] = positive_input(nominal, &input, &key, "a moment of inertia in kg·m²")?;
+            self.range_input(&input, &key, &ranges::INERTIA)?;
+        }
+        let speed = self.required(v.speed, &k("speed"), "a number (m/s) or { min, max }")?;
+        let speed = self.input(&speed, &k("speed"), "a number (m/s)", "m/s", true)?;
+        self.range_input(&speed, &k("speed"), &ranges::SPEED)?;
+        let speed = match speed {
+            Input::Bounds { min, max } => Quantity::Bounded { min, max },
+            other => Quantity::Known(
+                self.nominal(other, InputKey::Speed(i), 1.0, uncertain)
+                    .expect("known"),
+            ),
+        };
+        let heading = self.required(
+            v.heading,
+            &k("heading"),
+            "a number (degrees) or { min, max }",
+        )?;
+        let heading = self.input(
+            &heading,
+            &k("heading"),
+            "a number (degrees)",
+            "degrees",
+            true,
+        )?;
+        self.range_input(&heading, &k("heading"), &ranges::HEADING)?;
+        let heading = match heading {
+            Input::Bounds { min, max } => {
+                if max - min > 360.0 {
+                    return Err(self.err(
+                        &k("heading"),
+                        format!("expected bounds spanning at most 360°, found {min}..{max}"),
+                    ));
+                }
+                Quantity::Bounded {
+                    min: units::rad(min),
+                    max: units::rad(max),
+                }
+            }
+            other => Quantity::Known(
+                self.nominal(other, InputKey::Heading(i), units::rad(1.0), uncertain)
+                    .expect("known"),
+            ),
+        };
+        let contact = match v.contact {
+            Some(c) => {
+                if c.len() != 3 {
+                    return Err(self.err(&k("contact"), format!("expected [x, y, z] in m (body frame, from the CG), found {} component(s)", c.len())));
+                }
+                let mut r = Vector3::zeros();
+                for (j, x) in c.iter().enumerate() {
+                    let key = format!("{}[{j}]", k("contact"));
+                    let input = self.input(
+                        x,
+                        &key,
+                        "a coordinate in m (body frame, from the CG)",
+                        "m",
+                        false,
+                    )?;
+                    self.range_input(&input, &key, &ranges::CONTACT)?;
+                    r[j] = self
+                        .nominal(input, InputKey::Contact(i, j), 1.0, uncertain)
+                        .expect("not bounds");
+                }
+                Some(r)
+            }
+            None => None,
+        };
+        let after = match v.after {
+            Some(a) => Some(self.after(a, &k("after"))?),
+            None => None,
+        };
+        let runout = match v.runout {
+            Some(r) => Some(self.runout(r, &k("runout"))?),
+            None => None,
+        };
+        let departure = v
+            .departure
+            .map(|d| {
+                self.measured(&d, &k("departure"), "degrees")
+                    .and_then(|m| self.range_measured(m, &k("departure"), &ranges::HEADING))
+                    .map(|m| Measured {
+                        value: units::rad(m.value),
+                        sigma: units::rad(m.sigma),
+                    })
+            })
+            .transpose()?;
+        let delta_v = match v.edr {
+            Some(e) => Some(self.edr(e, &k("edr"))?),
+            None => None,
+        };
+        let ees = v
+            .ees
+            .map(|e| self.measured(&e, &k("ees"), "m/s"))
+            .transpose()?;
+        if let Some(e) = ees
+            && e.value <= 0.0
+        {
+            return Err(self.err(
+                &format!("{}.value", k("ees")),
+                format!(
+                    "expected an energy-equivalent speed in m/s (> 0), found {}",
+                    e.value
+                ),
+            ));
+        }
+        if let Some(e) = ees {
+            self.range_measured(e, &k("ees"), &ranges::EES)?;
+        }
+        let energy = v
+            .deformation_energy
+            .map(|e| self.measured(&e, &k("deformation_energy"), "J"))
+            .transpose()?;
+        if let Some(e) = energy
+            && e.value < 0.0
+        {
+            return Err(self.err(
+                &format!("{}.value", k("deformation_energy")),
+                format!(
+                    "expected a deformation energy in J (≥ 0), found {}",
+                    e.value
+                ),
+            ));
+        }
+        if let Some(e) = energy {
+            self.range_measured(e, &k("deformation_energy"), &ranges::ENERGY)?;
+        }
+        // EES (`docs/evidence.md`): E = ½ m EES², σ_E = m EES σ_EES (mass nominal).
+        let deformation_energy = match (ees, energy) {
+            (Some(_), Some(_)) => {
+                return Err(self.err(
+                    &k("deformation_energy"),
+                    "given together with ees; expected one of them (ees in m/s or deformation_energy in J)",
+                ));
+            }
+            (Some(e), None) => Some(Measured {
+                value: 0.5 * mass * e.value * e.value,
+                sigma: mass * e.value * e.sigma,
+            }),
+            (None, e) => e,
+        };
+        let evidence = Evidence {
+            runout,
+            departure,
+            delta_v,
+            deformation_energy,
+            ees,
+        };
+        Ok(Vehicle {
+            label,
+            body: RigidBody {
+                mass,
+                inertia: inertia_v,
+                contact,
+            },
+            speed,
+            heading,
+            after,
+            evidence,
+            length: v
+                .length
+                .map(|x| self.positive(x, &k("length"), "the overall length in m"))
+                .map(|x| x.and_then(|x| self.range(x, &k("length"), &ranges::LENGTH)))
+                .transpose()?,
+            width: v
+                .width
+                .map(|x| self.positive(x, &k("width"), "the overall width in m"))
+                .map(|x| x.and_then(|x| self.range(x, &k("width"), &ranges::WIDTH)))
+                .transpose()?,
+        })
+    }
+
+    pub(super) fn runout(&self, r: RawRunout, key: &str) -> Result<Runout, CaseError> {
+        let k = |s: &str| format!("{key}.{s}");
+        let distance = self.required(
+            r.distance.as_ref(),
+            &k("distance"),
+            "the CG's path from separation to rest as { value, sigma } in m",
+        )?;
+        let distance = self.measured(distance, &k("distance"), "m")?;
+        if distance.value <= 0.0 {
+            return Err(self.err(
+                &k("distance.value"),
+                format!(
+                    "expected a run-out distance in m (> 0), found {}",
+                    distance.value
+                ),
+            ));
+        }
+        let distance = self.range_measured(distance, &k("distance"), &ranges::DISTANCE)?;
+        let positive = |u: Uncertain, key: &str, what: &str| -> Result<Uncertain, CaseError> {
+            if u.value > 0.0 {
+                Ok(u)
+            } else {
+                Err(self.err(key, format!("expected {what} (> 0), found {}", u.value)))
+            }
+        };
+        let (drag, friction_braked) = match (r.drag, r.friction, r.braked) {
+            (Some(d), None, None) => {
+                let d = self.uncertain(&d, &k("drag"), "a drag factor f = a/g", "1")?;
+                let d = positive(d, &k("drag"), "a drag factor")?;
+                (self.range_uncertain(d, &k("drag"), &ranges::DRAG)?, None)
+            }
+            (None, Some(f), Some(b)) => {
+                let f =
+                    self.uncertain(&f, &k("friction"), "a tyre–road friction coefficient", "1")?;
+                let f = positive(f, &k("friction"), "a friction coefficient")?;
+                let f = self.range_uncertain(f, &k("friction"), &ranges::ROAD_FRICTION)?;
+                let b = self.uncertain(
+                    &b,
+                    &k("braked"),
+                    "the share of the weight on braked wheels, 0–1",
+                    "1",
+                )?;
+                if !(b.value > 0.0 && b.value <= 1.0) {
+                    return Err(self.err(
+                        &k("braked"),
+                        format!(
+                            "expected the share of the weight on braked wheels in (0, 1], found {}",
+                            b.value
+                        ),
+                    ));
+                }
+                let b = self.range_uncertain(b, &k("braked"), &ranges::BRAKED)?;
+                (runout::drag_factor(f, b), Some((f, b)))
+            }
+            (None, Some(_), None) => {
+                return Err(self.err(&k("braked"), "missing; expected the share of the weight on braked wheels (0–1) with friction (drag = friction × braked)"));
+            }
+            (None, None, Some(_)) => {
+                return Err(self.err(&k("friction"), "missing; expected the tyre–road friction coefficient with braked (drag = friction × braked)"));
+            }
+            (None, None, None) => {
+                return Err(self.err(&k("drag"), "missing; expected a drag factor (a number or { value, sigma }), or friction and braked"));
+            }
+            (Some(_), _, _) => {
+                return Err(self.err(&k("drag"), "given together with friction or braked; expected either drag, or friction and braked"));
+            }
+        };
+        let grade = match r.grade {
+            Some(g) => {
+                let g = self.uncertain(
+                    &g,
+                    &k("grade"),
+                    "a grade (rise over run, positive uphill)",
+                    "1",
+                )?;
+                if g.value.abs() >= 1.0 {
+                    return Err(self.err(&k("grade"), format!("expected a grade as rise over run with |grade| < 1 (0.05 for 5 %), found {}", g.value)));
+                }
+                self.range_uncertain(g, &k("grade"), &ranges::GRADE)?
+            }
+            None => Uncertain::exact(0.0),
+        };
+        let deceleration = runout::deceleration(drag, grade);
+        if deceleration.value <= 0.0 {
+            return Err(self.err(
+                &k("grade"),
+                format!("expected a grade the vehicle can stop on: drag {} on grade {} gives a deceleration of {:.3} m/s² (≤ 0)", drag.value, grade.value, deceleration.value),
+            ));
+        }
+        let rotation = r
+            .rotation
+            .map(|v| {
+                self.measured(&v, &k("rotation"), "degrees")
+                    .and_then(|m| self.range_measured(m, &k("rotation"), &ranges::ROTATION))
+                    .map(|m| Measured {
+                        value: units::rad(m.value),
+                        sigma: units::rad(m.sigma),
+                    })
+            })
+            .transpose()?;
+        Ok(Runout {
+            distance,
+            drag,
+            friction_braked,
+            grade,
+            deceleration,
+            rotation,
+        })
+    }
+
+    pub(super) fn edr(&self, e: RawEdr, key: &str) -> Result<[Measured; 2], CaseError> {
+        let k = |s: &str| format!("{key}.{s}");
+        let dv = self.required(
+            e.delta_v,
+            &k("delta_v"),
+            "[longitudinal, lateral] in m/s (body frame)",
+        )?;
+        let dv = self.vector(
+            &dv,
+            &k("delta_v"),
+            &[2],
+            "2 components [longitudinal, lateral] in m/s (body frame)",
+        )?;
+        self.range_all(&dv, &k("delta_v"), &ranges::DELTA_V)?;
+        let s = self.sigmas(
+            e.delta_v_sigma,
+            &k("delta_v_sigma"),
+            2,
+            "m/s",
+            &ranges::DELTA_V,
+        )?;
+        Ok([0, 1].map(|j| Measured {
+            value: dv[j],
+            sigma: s[j],
+        }))
+    }
+
+    pub(super) fn after(&self, a: RawAfter, key: &str) -> Result<After, CaseError> {
+        let k = |s: &str| format!("{key}.{s}");
+        let frame = match self
+            .required(a.frame, &k("frame"), "\"body\" or \"ground\"")?
+            .as_str()
+        {
+            "body" => VelocityFrame::Body,
+            "ground" => VelocityFrame::Ground,
+            other => {
+                return Err(self.err(
+                    &k("frame"),
+                    format!("expected \"body\" or \"ground\", found {other:?}"),
+                ));
+            }
+        };
+        let velocity = self.required(
+            a.velocity,
+            &k("velocity"),
+            "[vx, vy] or [vx, vy, vz] in m/s",
+        )?;
+        let velocity = self.vector(
+            &velocity,
+            &k("velocity"),
+            &[2, 3],
+            "2 or 3 components [vx, vy(, vz)] in m/s",
+        )?;
+        self.range_all(&velocity, &k("velocity"), &ranges::SPEED)?;
+        let vs = self.sigmas(
+            a.velocity_sigma,
+            &k("velocity_sigma"),
+            velocity.len(),
+            "m/s",
+            &ranges::SPEED,
+        )?;
+        let velocity = velocity
+            .iter()
+            .zip(&vs)
+            .map(|(&value, &sigma)| Measured { value, sigma })
+            .collect();
+        let angular_velocity = match a.angular_velocity {
+            None => {
+                if a.angular_velocity_sigma.is_some() {
+                    return Err(self.err(
+                        &k("angular_velocity_sigma"),
+                        "given without angular_velocity",
+                    ));
+                }
+                AngularVelocity::None
+            }
+            Some(w) => {
+                let w = self.vector(
+                    &w,
+                    &k("angular_velocity"),
+                    &[1, 3],
+                    "3 components [roll, pitch, yaw] or 1 [yaw] in rad/s",
+                )?;
+                self.range_all(&w, &k("angular_velocity"), &ranges::RATE)?;
+                let ws = self.sigmas(
+                    a.angular_velocity_sigma,
+                    &k("angular_velocity_sigma"),
+                    w.len(),
+                    "rad/s",
+                    &ranges::RATE,
+                )?;
+                let m = |j: usize| Measured {
+                    value: w[j],
+                    sigma: ws[j],
+                };
+                if w.len() == 1 {
+                    AngularVelocity::Yaw(m(0))
+                } else {
+                    AngularVelocity::Full([m(0), m(1), m(2)])
+                }
+            }
+        };
+        Ok(After {
+            frame,
+            velocity,
+            angular_velocity,
+        })
+    }
+}
