@@ -1569,3 +1569,11 @@ fn unknown_key_and_wrong_type_are_located() {
         ],
     );
 }
+
+#[test]
+fn a_long_string_value_is_shortened() {
+    let long = "x".repeat(5_000);
+    let text = edit(&[("model = \"rigid3d\"", &format!("model = \"{long}\""))]);
+    let stderr = rejected("long-model", &text, "model", &["expected \"rigid3d\"", "…"]);
+    assert!(stderr.len() < 500, "{} bytes:\n{stderr}", stderr.len());
+}

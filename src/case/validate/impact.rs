@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 use toml::Value;
 
 use super::{Input, Validator};
+use crate::case::diagnostics::clip;
 use crate::case::ranges::{self, Range};
 use crate::case::raw::{RawImpact, RawPriors, RawTruth};
 use crate::case::{
@@ -161,7 +162,8 @@ impl Validator<'_> {
                 return Err(self.err(
                     "impact.ratio",
                     format!(
-                        "expected \"same\" (the seed's eq. 13) or \"separate\", found {other:?}"
+                        "expected \"same\" (the seed's eq. 13) or \"separate\", found {:?}",
+                        clip(other, 60)
                     ),
                 ));
             }

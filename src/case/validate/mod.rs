@@ -234,7 +234,10 @@ impl Validator<'_> {
         let model = ModelKind::from_name(&model).ok_or_else(|| {
             self.err(
                 "model",
-                format!("expected \"rigid3d\" or \"ntb-ratio\", found {model:?}"),
+                format!(
+                    "expected \"rigid3d\" or \"ntb-ratio\", found {:?}",
+                    clip(&model, 60)
+                ),
             )
         })?;
         let vehicles =

@@ -4,6 +4,7 @@
 use nalgebra::Vector3;
 
 use super::{Input, Validator};
+use crate::case::diagnostics::clip;
 use crate::case::ranges;
 use crate::case::raw::{RawAfter, RawEdr, RawRunout, RawVehicle};
 use crate::case::{
@@ -386,7 +387,10 @@ impl Validator<'_> {
             other => {
                 return Err(self.err(
                     &k("frame"),
-                    format!("expected \"body\" or \"ground\", found {other:?}"),
+                    format!(
+                        "expected \"body\" or \"ground\", found {:?}",
+                        clip(other, 60)
+                    ),
                 ));
             }
         };
