@@ -1577,3 +1577,17 @@ fn a_long_string_value_is_shortened() {
     let stderr = rejected("long-model", &text, "model", &["expected \"rigid3d\"", "…"]);
     assert!(stderr.len() < 500, "{} bytes:\n{stderr}", stderr.len());
 }
+
+#[test]
+fn an_integer_beyond_64_bits() {
+    let text = edit(&[("mass = 2895.0", "mass = 9223372036854775808")]);
+    rejected(
+        "integer-64",
+        &text,
+        "vehicles[0].mass",
+        &[
+            "expected a number, found the integer 9223372036854775808, beyond the 64-bit range",
+            "line 25, column 1",
+        ],
+    );
+}

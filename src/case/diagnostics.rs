@@ -167,7 +167,17 @@ fn structure(
                     Some(format!("unknown key; expected one of {}", list.join(", ")))
                 }
                 _ => raw::expected_at(&names, element)
-                    .map(|x| format!("expected {x}, found {}", describe(v.get_ref()))),
+                    .map(|x| format!("expected {x}, found {}", describe(v.get_ref())))
+                    .or_else(|| {
+                        // A key of several forms takes any TOML value but an
+                        // integer beyond 64 bits.
+                        let i = v.get_ref().as_integer()?;
+                        Some(format!(
+                            "expected a number, found the integer {}, beyond the 64-bit range; write it as a float ({}.0)",
+                            clip(i.as_str(), 40),
+                            clip(i.as_str(), 40)
+                        ))
+                    }),
             }
         }
         _ => None,
