@@ -61,6 +61,13 @@ pub(crate) fn deliver(mut out: output::Output, text: &str) -> Result<(), output:
     }
 }
 
+/// Prints a loaded case's warnings (unusual values) on stderr.
+pub(crate) fn warn(warnings: &[String]) {
+    for w in warnings {
+        say!("precrash: warning: {w}");
+    }
+}
+
 /// A Monte Carlo progress bar on stderr for `samples`, only when stderr is
 /// a terminal and not `--quiet`.
 pub(crate) fn monte_carlo_bar(

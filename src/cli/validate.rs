@@ -102,6 +102,7 @@ pub fn run(args: ValidateArgs) -> ExitCode {
         Ok(p) => p,
         Err(e) => return fail(&e.to_string()),
     };
+    super::warn(&protocol.warnings);
     let report = validate::validate(&protocol.run, &c.options);
     let text = if c.json {
         json_text(&output::validate_json(&report))
