@@ -233,7 +233,7 @@ fn profile_agrees_with_the_linearised_sigma_on_table1() {
     let settings = Settings::default();
     let r = reconstruct(&c, &settings).unwrap();
     let problem = Problem::from_case(&c).unwrap();
-    let p = profile::theta_profile(&c, &problem, &r, &settings, &ProfileSettings::default());
+    let p = profile::theta_profile(&problem, &r, &settings, &ProfileSettings::default());
     let (theta, sigma) = (r.theta.value, r.theta.sigma.unwrap());
     assert_eq!(p.local.len(), 33);
     assert!(p.local.iter().all(|q| q.excluded.is_none()));
@@ -300,7 +300,7 @@ fn profile_is_the_same_on_one_and_two_threads() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| profile::theta_profile(&c, &problem, &r, &settings, &ps))
+            .install(|| profile::theta_profile(&problem, &r, &settings, &ps))
     };
     let (one, two) = (on(1), on(2));
     assert_eq!(one.local.len(), 5);

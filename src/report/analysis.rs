@@ -87,7 +87,7 @@ pub fn analyse(
     let result = estimation::reconstruct_with(case, settings, &u)?;
     let problem = Problem::from_case(case)?;
     let search = outer::search(&problem, settings);
-    let profile = profile::theta_profile(case, &problem, &result, settings, &options.profile);
+    let profile = profile::theta_profile(&problem, &result, settings, &options.profile);
     // `[protocol] restitution` is recorded in the file, not kept in a Case.
     let simulator_restitution = toml::from_str::<RawCase>(source_text)
         .ok()

@@ -15,10 +15,10 @@
 
 use rayon::prelude::*;
 
-use crate::case::Case;
+use crate::estimation::audit;
 use crate::estimation::outer;
 use crate::estimation::problem::{ParamKind, Problem};
-use crate::estimation::result::{self, Reconstruction, Status};
+use crate::estimation::result::{Reconstruction, Status};
 use crate::estimation::settings::Settings;
 
 /// Δχ² of the 68.27 % interval: the 0.6827 quantile of χ²₁ (one σ).
@@ -148,35 +148,86 @@ pub fn with_azimuth(problem: &Problem, phi: f64) -> Problem {
     p
 }
 
-/// The refit of `case` with the azimuth fixed at `phi` (rad).
+/// The refit with the azimuth fixed at `phi` (rad): the library's search
+/// over every other unknown, its answer audited like a reconstruction's
+/// (`estimation::audit`). Only χ² and the speeds are needed, so no
+/// covariance or sensitivity is assembled.
+///
+/// With `start` (the reconstruction's outer values, by kind), the refit is a
+/// local refinement from there (the local window, near θ̂); without, a
+/// global search on a coarser grid (the global profile over φ).
 pub fn point(
-    case: &Case,
     problem: &Problem,
     settings: &Settings,
     phi: f64,
     chi2_min: f64,
+    start: Option<&[(ParamKind, f64)]>,
 ) -> ProfilePoint {
     let p = with_azimuth(problem, phi);
-    let search = outer::search(&p, settings);
-    let r = result::assemble(case, &p, &search, settings);
-    let state = p.state(&search.outer, search.inner.q.as_slice());
-    let excluded = if r.status == Status::Infeasible {
-        Some("no speeds and impulse satisfy the bounds and constraints at this θ".to_string())
-    } else if p.friction_excess(&state).is_some_and(|x| x > 1e-9) {
-        Some("outside the friction cone between the vehicles".to_string())
-    } else if !r.chi2.is_finite() {
-        Some("χ² is not finite".to_string())
+    let search = match start {
+        Some(start) => {
+            let at: Vec<f64> = p
+                .outer
+                .iter()
+                .map(|q| {
+                    start
+                        .iter()
+                        .find(|(k, _)| *k == q.kind)
+                        .map_or(p.fixed.get(q.kind), |(_, v)| *v)
+                        .clamp(q.lower, q.upper)
+                })
+                .collect();
+            outer::refine(&p, settings, &at)
+        }
+        None => {
+            // The global view needs the shape of the curve, not digits: a
+            // coarser grid, two starts and shorter Nelder–Mead fallbacks.
+            let coarse = Settings {
+                grid_points: [7, 5, 4],
+                starts: 2,
+                iterations_per_dim: 150,
+                ..settings.clone()
+            };
+            outer::search(&p, &coarse)
+        }
+    };
+    let q = search.inner.q.as_slice();
+    let state = p.state(&search.outer, q);
+    let broken = if search.inner.ok {
+        audit::check(&p, &search.outer, q, &state)
     } else {
-        None
+        vec![]
+    };
+    let chi2 = if search.inner.ok {
+        p.residuals(&state).norm_squared()
+    } else {
+        f64::INFINITY
+    };
+    let (status, excluded) = if !search.inner.ok {
+        (
+            Status::Infeasible,
+            Some("no speeds and impulse satisfy the bounds and constraints at this θ".to_string()),
+        )
+    } else if let Some(v) = broken.first() {
+        (Status::ConstraintViolated, Some(v.to_string()))
+    } else if !chi2.is_finite() {
+        (
+            Status::NumericalFailure,
+            Some("χ² is not finite".to_string()),
+        )
+    } else if !search.converged {
+        (Status::IterationLimit, None)
+    } else {
+        (Status::Converged, None)
     };
     ProfilePoint {
         theta: phi.cos() / phi.sin(),
         azimuth: phi,
-        chi2: r.chi2,
-        delta_chi2: r.chi2 - chi2_min,
-        status: r.status,
+        chi2,
+        delta_chi2: chi2 - chi2_min,
+        status,
         excluded,
-        speeds: [r.vehicles[0].speed.value, r.vehicles[1].speed.value],
+        speeds: state.speeds,
     }
 }
 
@@ -205,9 +256,8 @@ fn walk(points: &[ProfilePoint], from: usize, step: isize, delta: f64) -> End {
     }
 }
 
-/// The profile of `case` around its reconstruction `r` (of `problem`).
+/// The profile of `problem` around its reconstruction `r`.
 pub fn theta_profile(
-    case: &Case,
     problem: &Problem,
     r: &Reconstruction,
     settings: &Settings,
@@ -216,7 +266,21 @@ pub fn theta_profile(
     let chi2_min = r.chi2;
     let theta_hat = r.theta.value;
     let sigma_theta = r.theta.sigma.filter(|s| s.is_finite() && *s > 0.0);
-    let fit = |phi: f64| point(case, problem, settings, phi, chi2_min);
+    // The reconstruction's outer values: the local points refine from there.
+    let start: Vec<(ParamKind, f64)> = problem
+        .outer
+        .iter()
+        .map(|q| {
+            let v = match q.kind {
+                ParamKind::Heading(i) => r.vehicles[i].heading.value,
+                ParamKind::Azimuth => r.azimuth.value,
+                ParamKind::Elevation => r.elevation.value,
+                k => problem.fixed.get(k),
+            };
+            (q.kind, v)
+        })
+        .collect();
+    let fit = |phi: f64| point(problem, settings, phi, chi2_min, Some(&start));
 
     let (local_thetas, local_note) = match sigma_theta {
         _ if !theta_hat.is_finite() => (
@@ -249,7 +313,10 @@ pub fn theta_profile(
     let steps = (180.0 / ps.global_step_deg.max(0.1)).round() as usize;
     let global: Vec<ProfilePoint> = (0..=steps)
         .into_par_iter()
-        .map(|k| fit((-90.0 + 180.0 * k as f64 / steps as f64).to_radians()))
+        .map(|k| {
+            let phi = (-90.0 + 180.0 * k as f64 / steps as f64).to_radians();
+            point(problem, settings, phi, chi2_min, None)
+        })
         .collect();
 
     let intervals = if local.is_empty() {
