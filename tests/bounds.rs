@@ -112,7 +112,8 @@ fn a_collinear_case_at_a_speed_bound_is_not_converged() {
 
 /// A speed the data do not narrow within its range (recorder Δv and a yaw
 /// rate of one vehicle, the other vehicle's "velocity" a placeholder with
-/// σ = 1000 m/s): its linearised σ is 1000 m/s against a range of 55 m/s.
+/// σ = 700 m/s, the largest the case format accepts): its linearised σ is
+/// 700 m/s against a range of 55 m/s.
 /// That is no converged answer with a ±; the range decides it.
 #[test]
 fn a_speed_not_narrowed_within_its_range_is_limited_by_it() {
@@ -135,7 +136,7 @@ delta_v_sigma = 0.3
 [vehicles.after]
 frame = "ground"
 velocity = [0.0, 0.0]
-velocity_sigma = 1000.0
+velocity_sigma = 700.0
 angular_velocity = [8.70]
 angular_velocity_sigma = 0.05
 [[vehicles]]
@@ -148,7 +149,7 @@ speed = { min = 5.0, max = 60.0 }
 [vehicles.after]
 frame = "ground"
 velocity = [0.0, 0.0]
-velocity_sigma = 1000.0
+velocity_sigma = 700.0
 "#;
     let case = case::from_str(text, Path::new("edr-yaw.toml")).unwrap();
     let r = reconstruct(&case, &Settings::default()).unwrap();
@@ -167,6 +168,45 @@ velocity_sigma = 1000.0
         );
         if let Some(ci) = v.speed.ci95() {
             assert!(ci.lo >= 5.0 - 1e-9 && ci.hi <= 60.0 + 1e-9, "{ci:?}");
+        }
+    }
+}
+
+/// Cases an independent fuzzer (tests/data/fuzz_estimator.py) found
+/// converged with a tight ± and the truth 6–22 σ away: a second minimum
+/// within Δχ² 3.84 that held the truth; the restitution pushed to its bound
+/// 1 (true e = 0); a speed on its own bound. None may leave as converged
+/// unless the truth is within 4 σ of every reported speed.
+#[test]
+fn fuzzed_confident_misses_are_no_longer_converged() {
+    for (file, expected) in [
+        ("two-minima.toml", Status::NotIdentifiable),
+        ("restitution-pushed-to-1.toml", Status::BoundLimited),
+        ("heading-off-at-e1.toml", Status::BoundLimited),
+        ("speed-at-its-bound.toml", Status::BoundLimited),
+    ] {
+        let path = format!("tests/data/fuzz/{file}");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let case = case::from_str(&text, Path::new(&path)).unwrap();
+        let truth = case.truth.speeds.unwrap();
+        let r = reconstruct(&case, &Settings::default()).unwrap();
+        assert_eq!(r.status, expected, "{file}: {}", r.status_detail);
+        for (v, t) in r.vehicles.iter().zip(truth) {
+            if let Some(s) = v.speed.sigma {
+                assert!(
+                    (v.speed.value - t).abs() <= 4.0 * s,
+                    "{file}: {} ± {s} against the truth {t}",
+                    v.speed.value
+                );
+            }
+        }
+        if expected == Status::BoundLimited {
+            for (v, t) in r.vehicles.iter().zip(truth) {
+                if v.speed.estimated {
+                    let ci = v.speed.ci95().expect("a profile range");
+                    assert!(ci.lo <= t && t <= ci.hi, "{file}: {ci:?} misses {t}");
+                }
+            }
         }
     }
 }

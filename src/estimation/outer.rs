@@ -52,6 +52,11 @@ pub struct Search {
     pub converged: bool,
     /// Effort.
     pub counters: Counters,
+    /// The other local minima the search found from its distinct starts
+    /// whose χ² lies within Δχ² = 3.84 of the best: outer values and their
+    /// inner solution. Where one is a different answer, the data do not
+    /// decide between them (`docs/inverse.md`, "Statuses").
+    pub alternatives: Vec<(Vec<f64>, InnerSolution)>,
 }
 
 /// The χ² of the best inner block for outer parameters in unit coordinates.
@@ -584,6 +589,7 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
         })
         .collect();
     let mut best: Option<(Vec<f64>, f64)> = None;
+    let mut minima: Vec<(Vec<f64>, f64)> = Vec::new();
     for s in &starts {
         let start = centre(s);
         let lm = match method {
@@ -597,13 +603,19 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
             }
             None => local(&cost, &start, &steps, settings, &mut counters),
         };
+        minima.push((u.clone(), c));
         if best.as_ref().is_none_or(|(_, bc)| c < *bc) {
             best = Some((u, c));
         }
     }
     let (u, c) = best.expect("the scan yields at least one start");
+    let near: Vec<Vec<f64>> = minima
+        .into_iter()
+        .filter(|(v, cv)| *cv <= c + super::stats::DELTA_CHI2_1_95 && *v != u)
+        .map(|(v, _)| v)
+        .collect();
     let small: Vec<f64> = steps.iter().map(|s| 0.1 * s).collect();
-    match method {
+    let mut found = match method {
         // One Nelder–Mead polish with a small simplex certifies the LM
         // answer (a kink of the cost, a constraint switching on, where LM's
         // local model is wrong) and says whether the search converged.
@@ -616,7 +628,18 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
             polish(&cost, u, c, &tiny, &restarts, counters)
         }
         Local::NelderMead => polish(&cost, u, c, &small, settings, counters),
-    }
+    };
+    let best_chi2 = found.inner.chi2;
+    found.alternatives = near
+        .iter()
+        .filter_map(|v| {
+            let (outer, _) = cost.to_outer(v);
+            let sol = cost.inner_for(&outer);
+            (sol.ok && sol.chi2 <= best_chi2 + super::stats::DELTA_CHI2_1_95)
+                .then_some((outer, sol))
+        })
+        .collect();
+    found
 }
 
 /// Refines the outer parameters from `start` (outer values, SI), no global
@@ -860,6 +883,7 @@ fn finish(cost: &OuterCost, u: Vec<f64>, converged: bool, mut counters: Counters
         energy_active,
         converged,
         counters,
+        alternatives: Vec::new(),
     }
 }
 

@@ -363,7 +363,7 @@ fn horizontal_speed(v: &nalgebra::Vector3<f64>) -> f64 {
 }
 
 /// An angle difference wrapped into (−π, π].
-fn wrap(d: f64) -> f64 {
+pub(crate) fn wrap(d: f64) -> f64 {
     let w = d.rem_euclid(std::f64::consts::TAU);
     if w > std::f64::consts::PI {
         w - std::f64::consts::TAU

@@ -432,21 +432,76 @@ pub fn assemble(
             &interest,
             settings.identifiability_ratio,
         );
-        relaxed.null_direction.map(|d| {
-            let (verb, pronoun) = if deciding.len() == 1 {
-                ("holds", "it")
-            } else {
-                ("hold", "them")
-            };
-            format!(
+        let (verb, pronoun) = if deciding.len() == 1 {
+            ("holds", "it")
+        } else {
+            ("hold", "them")
+        };
+        Some(match relaxed.null_direction {
+            Some(d) => format!(
                 "{} {verb} at the answer, and without {pronoun} {}: the speed is limited by the bound, not by the data; its 95 % profile range is the answer, no ± is given",
                 deciding.join(" and "),
                 describe_direction(problem, &d).replacen("do not fix", "would not fix", 1)
-            )
+            ),
+            // Determined without it too: the data push the answer onto the
+            // constraint, so the answer is the constraint's, and the ± on its
+            // surface holds only if it holds exactly (found by fuzzing: e
+            // pushed to 1 while the truth was e = 0 at Δχ² 0.6, a heading
+            // 14 σ off).
+            None => format!(
+                "{} {verb} at the answer: the data push the answer onto {pronoun}, so the speeds and headings are limited by {pronoun}, not by the data alone; the ± on the constraint would hold only if it held exactly, so the 95 % profile range is the answer and no ± is given",
+                deciding.join(" and ")
+            ),
         })
     } else {
         None
     };
+
+    // Two separate minima within Δχ² = 3.84 that give different speeds or
+    // headings (by more than 4 σ, or 10⁻³ of the range where there is no σ):
+    // the data do not decide between them (found by fuzzing: a truck–car
+    // side impact whose second minimum, 54° away in heading, held the truth).
+    let ambiguous: Option<String> = search.alternatives.iter().find_map(|(o, sol)| {
+        let alt = problem.state(o, sol.q.as_slice());
+        if !audit::check(problem, o, sol.q.as_slice(), &alt).is_empty() {
+            return None;
+        }
+        let differs: Vec<String> = interest
+            .iter()
+            .filter_map(|k| {
+                let p = problem.inner.iter().chain(&problem.outer).find(|p| p.kind == *k)?;
+                let (a, b) = (state.get(*k), alt.get(*k));
+                let d = match k {
+                    ParamKind::Heading(_) => super::problem::wrap(b - a).abs(),
+                    _ => (b - a).abs(),
+                };
+                let limit = lin
+                    .sigma_param(*k)
+                    .map_or(1e-3 * (p.upper - p.lower), |s| 4.0 * s);
+                let (f, u) = param_unit_scale(*k);
+                let show = |x: f64| match k {
+                    ParamKind::Heading(_) => units::normalize_deg(x * f),
+                    _ => x * f,
+                };
+                (d > limit).then(|| {
+                    format!(
+                        "{} {:.3} or {:.3} {u}",
+                        problem.param_name(*k),
+                        show(a),
+                        show(b)
+                    )
+                })
+            })
+            .collect();
+        (!differs.is_empty()).then(|| {
+            format!(
+                "two separate solutions fit the data (χ² {} and {}, less than 3.84 apart): {}; the data do not decide between them",
+                units::chi2(search.inner.chi2),
+                units::chi2(sol.chi2),
+                differs.join(", ")
+            )
+        })
+    });
 
     // A speed or heading whose linearised 95 % interval is wider than its
     // whole range is not narrowed by the data at all: the range decides it.
@@ -539,18 +594,33 @@ pub fn assemble(
     };
     let est = |k: ParamKind| {
         // Limited by a bound: the ± on the constraint surface would be
-        // contradicted by the profile, so none is given.
-        let sigma = if bound_limited.is_some() && interest.contains(&k) {
+        // contradicted by the profile, so none is given; nor where a second
+        // solution fits as well.
+        let sigma = if (bound_limited.is_some() || ambiguous.is_some()) && interest.contains(&k) {
             None
         } else {
             with_uniform(lin.sigma_param(k), &|s: &State| s.get(k))
         };
+        // The linear interval never runs past the unknown's own range.
+        let mut intervals = linear(state.get(k), sigma);
+        if let Some(p) = problem
+            .inner
+            .iter()
+            .chain(&problem.outer)
+            .find(|p| p.kind == k)
+        {
+            for iv in &mut intervals {
+                iv.open = (iv.lo < p.lower, iv.hi > p.upper);
+                iv.lo = iv.lo.max(p.lower);
+                iv.hi = iv.hi.min(p.upper);
+            }
+        }
         Estimate {
             value: state.get(k),
             sigma,
             estimated: estimated(k),
             at_bound: at_bound.contains(&k),
-            intervals: linear(state.get(k), sigma),
+            intervals,
         }
     };
     let derived = |value: f64, f: &dyn Fn(&State) -> f64| {
@@ -726,6 +796,8 @@ pub fn assemble(
                 }
             ),
         )
+    } else if let Some(d) = &ambiguous {
+        (Status::NotIdentifiable, d.clone())
     } else if !search.converged {
         (
             Status::IterationLimit,
