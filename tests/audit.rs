@@ -191,7 +191,7 @@ fn heading_windows_are_angles() {
     let text = std::fs::read_to_string("cases/seed-table1.toml").unwrap();
     let shifted = text.replace(
         "heading = { min = -90.0, max = 90.0 }",
-        "heading = { min = -810.0, max = -630.0 }",
+        "heading = { min = -450.0, max = -270.0 }",
     );
     assert_ne!(text, shifted);
     let a = case::from_str(&text, Path::new("a.toml")).unwrap();
