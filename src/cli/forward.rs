@@ -321,6 +321,17 @@ pub fn run(args: ForwardArgs) -> ExitCode {
         Ok(x) => x,
         Err(e) => return fail(&e.to_string()),
     };
+    // An impact law can be stated that creates kinetic energy (θ's sign
+    // against the sliding direction, a large restitution with a large
+    // tangential share): no collision does that, and reconstruct will say so.
+    if let Some(e) = collision.energy_dissipated()
+        && e < -1e-9 * (1.0 + e.abs())
+    {
+        say!(
+            "precrash: warning: this impulse gains {:.1} kJ of kinetic energy: not a physical collision (check θ's sign against the sliding direction at the contact, and the restitution)",
+            -e / 1e3
+        );
+    }
     let text = if c.json {
         json_text(&report::json::forward(&case.name, &collision, source))
     } else {
