@@ -64,7 +64,7 @@ fn restitution_below_zero_comes_back_on_the_boundary() {
 }
 
 /// `restitution = { min, max }` that excludes the truth: the answer sits on
-/// the nearer bound, and σ comes from the constraint surface.
+/// the nearer bound, which decides it: no σ from the constraint surface.
 #[test]
 fn restitution_bounds_from_the_case() {
     let mut g = SplitMix64::new(17);
@@ -92,7 +92,17 @@ fn restitution_bounds_from_the_case() {
             .iter()
             .any(|c| c == "restitution ≥ 0.3")
     );
-    assert!(r.vehicles[0].speed.sigma.is_some());
+    // The bound, not the data, decides the answer (the data were made at
+    // e = 0.1, far outside): no trustworthy answer (here the model is
+    // rejected outright), and no ± on the constraint's surface. (Before the
+    // rule at a bound this asserted a σ: a tight ± at a bound.)
+    assert!(
+        matches!(r.status, Status::BoundLimited | Status::ModelRejected),
+        "{:?}: {}",
+        r.status,
+        r.status_detail
+    );
+    assert!(r.vehicles[0].speed.sigma.is_none());
 }
 
 /// A measured restitution fixes |S| where nothing else does: a central,

@@ -39,6 +39,7 @@ fn noisy_cases_are_covered_by_three_sigma() {
     let mut g = SplitMix64::new(20261215);
     let n = 120;
     let (mut identifiable, mut covered, mut covered_1sigma) = (0, 0, 0);
+    let (mut bound_limited, mut ranges_covering) = (0, 0);
     for k in 0..n {
         let setup = Setup {
             noise: 0.05,
@@ -51,18 +52,42 @@ fn noisy_cases_are_covered_by_three_sigma() {
             continue;
         }
         identifiable += 1;
+        if r.status == Status::BoundLimited {
+            // A restitution bound decides (truth e near 0): the answer is
+            // the profile range, which must hold the truth.
+            bound_limited += 1;
+            for i in 0..2 {
+                let t = truth.before[i].velocity.norm();
+                let ci = r.vehicles[i].speed.ci95().expect("a profile range");
+                ranges_covering += (ci.lo <= t && t <= ci.hi) as usize;
+            }
+            continue;
+        }
         for i in 0..2 {
             let s = &r.vehicles[i].speed;
-            let sigma = s.sigma.expect("identifiable speeds have a σ");
+            let sigma = s
+                .sigma
+                .unwrap_or_else(|| panic!("{:?} without σ: {}", r.status, r.status_detail));
             let z = (s.value - truth.before[i].velocity.norm()).abs() / sigma;
             covered += (z <= 3.0) as usize;
             covered_1sigma += (z <= 1.0) as usize;
         }
     }
-    let total = 2 * identifiable;
+    let total = 2 * (identifiable - bound_limited);
+    assert!(
+        ranges_covering as f64 >= 0.9 * (2 * bound_limited) as f64,
+        "profile ranges cover {ranges_covering} of {} speeds",
+        2 * bound_limited
+    );
+    assert!(
+        bound_limited <= n / 4,
+        "{bound_limited} of {n} limited by a bound"
+    );
     let frac = covered as f64 / total as f64;
     let frac1 = covered_1sigma as f64 / total as f64;
-    eprintln!("identifiable {identifiable}/{n}; within 3σ {frac:.3}, within 1σ {frac1:.3}");
+    eprintln!(
+        "identifiable {identifiable}/{n} ({bound_limited} limited by a bound); within 3σ {frac:.3}, within 1σ {frac1:.3}"
+    );
     assert!(
         identifiable >= n * 9 / 10,
         "only {identifiable} of {n} identifiable"
@@ -152,6 +177,7 @@ fn iteration_limit_is_a_status() {
     );
     let settings = Settings {
         iterations_per_dim: 1,
+        lm_iterations: 1,
         grid_points: [3, 3, 3],
         ..Settings::default()
     };

@@ -593,7 +593,9 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
     for s in &starts {
         let start = centre(s);
         let lm = match method {
-            Local::LevenbergMarquardt => levenberg_marquardt(&cost, &start, &mut counters),
+            Local::LevenbergMarquardt => {
+                levenberg_marquardt(&cost, &start, settings.lm_iterations, &mut counters)
+            }
             Local::NelderMead => None,
         };
         let (u, c) = match lm {
@@ -651,7 +653,7 @@ pub fn refine(problem: &Problem, settings: &Settings, start: &[f64]) -> Search {
     let cost = OuterCost::new(problem);
     let u = cost.to_unit(start);
     let mut counters = Counters::default();
-    if let Some(u) = levenberg_marquardt(&cost, &u, &mut counters) {
+    if let Some(u) = levenberg_marquardt(&cost, &u, settings.lm_iterations, &mut counters) {
         return finish(&cost, u, true, counters);
     }
     let steps: Vec<f64> = problem.outer.iter().map(|_| 0.02).collect();
@@ -671,7 +673,12 @@ pub fn refine(problem: &Problem, settings: &Settings, start: &[f64]) -> Search {
 /// gradient `Jᵀ r` is exact at the inner optimum, and no inner solve enters
 /// a difference quotient, so the inner solver's tolerance does not become
 /// noise in the Jacobian.
-fn levenberg_marquardt(cost: &OuterCost, u0: &[f64], counters: &mut Counters) -> Option<Vec<f64>> {
+fn levenberg_marquardt(
+    cost: &OuterCost,
+    u0: &[f64],
+    max_iters: usize,
+    counters: &mut Counters,
+) -> Option<Vec<f64>> {
     let d = u0.len();
     let p = cost.problem;
     let solve = |u: &[f64]| -> Option<(DVector<f64>, InnerSolution)> {
@@ -748,7 +755,7 @@ fn levenberg_marquardt(cost: &OuterCost, u0: &[f64], counters: &mut Counters) ->
     let mut lambda = 1e-3;
     counters.local_runs += 1;
     let mut history = vec![chi2];
-    for _ in 0..50 {
+    for _ in 0..max_iters {
         counters.iterations += 1;
         let j = jacobian(&u, &r, &sol)?;
         let a = j.transpose() * &j;

@@ -437,22 +437,35 @@ pub fn assemble(
         } else {
             ("hold", "them")
         };
-        Some(match relaxed.null_direction {
-            Some(d) => format!(
+        // Determined without it too: the constraint still decides where
+        // holding it narrows a speed or heading (σ on its surface below 0.9
+        // of σ without it: the constraint carries information the data do
+        // not), because the ± on its surface holds only if it holds exactly
+        // (found by fuzzing: e pushed to 1 while the truth was e = 0 at
+        // Δχ² 0.6, a heading 14 σ off). A constraint that only stops a
+        // nuisance (a binormal impulse nothing measures) leaves them be.
+        let narrowed: Vec<String> = interest
+            .iter()
+            .filter(|k| match (lin.sigma_param(**k), relaxed.sigma_param(**k)) {
+                (Some(on), Some(off)) => on < 0.9 * off,
+                (None, Some(_)) => true,
+                _ => false,
+            })
+            .map(|k| problem.param_name(*k))
+            .collect();
+        match relaxed.null_direction {
+            Some(d) => Some(format!(
                 "{} {verb} at the answer, and without {pronoun} {}: the speed is limited by the bound, not by the data; its 95 % profile range is the answer, no ± is given",
                 deciding.join(" and "),
                 describe_direction(problem, &d).replacen("do not fix", "would not fix", 1)
-            ),
-            // Determined without it too: the data push the answer onto the
-            // constraint, so the answer is the constraint's, and the ± on its
-            // surface holds only if it holds exactly (found by fuzzing: e
-            // pushed to 1 while the truth was e = 0 at Δχ² 0.6, a heading
-            // 14 σ off).
-            None => format!(
-                "{} {verb} at the answer: the data push the answer onto {pronoun}, so the speeds and headings are limited by {pronoun}, not by the data alone; the ± on the constraint would hold only if it held exactly, so the 95 % profile range is the answer and no ± is given",
-                deciding.join(" and ")
-            ),
-        })
+            )),
+            None if !narrowed.is_empty() => Some(format!(
+                "{} {verb} at the answer and narrows {}: the data push the answer onto {pronoun}, so it is limited by {pronoun}, not by the data alone; the ± on the constraint would hold only if it held exactly, so the 95 % profile range is the answer and no ± is given",
+                deciding.join(" and "),
+                narrowed.join(", ")
+            )),
+            None => None,
+        }
     } else {
         None
     };

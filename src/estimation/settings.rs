@@ -10,8 +10,12 @@ pub struct Settings {
     pub starts: usize,
     /// Nelder–Mead iterations per outer dimension per run (default 600).
     pub iterations_per_dim: u64,
-    /// Nelder–Mead refinement restarts from the best point (default 2).
+    /// Nelder–Mead refinement restarts from the best point (default 2; the
+    /// product search polishes its Levenberg–Marquardt answer with one).
     pub restarts: usize,
+    /// Levenberg–Marquardt iterations per local run (default 50); a run that
+    /// reaches it hands over to Nelder–Mead.
+    pub lm_iterations: usize,
     /// χ² p-value below which the model is rejected (default 0.001).
     pub reject_p_value: f64,
     /// Smallest ratio of singular values of the column-scaled weighted
@@ -26,6 +30,7 @@ impl Default for Settings {
             starts: 4,
             iterations_per_dim: 600,
             restarts: 2,
+            lm_iterations: 50,
             reject_p_value: 1e-3,
             identifiability_ratio: 1e-7,
         }
