@@ -188,7 +188,13 @@ fn profile_interval_stops_at_a_bound() {
         .iter()
         .find(|c| c.method == CiMethod::Profile)
         .unwrap();
-    assert!(lin.hi > 19.43, "the linear interval runs past the bound");
+    // 19.418 + 1.96 · 0.021 runs past the bound: the linear interval is
+    // clipped to the range and its upper end flagged open.
+    assert!(
+        s.value + 1.96 * s.sigma.unwrap() > 19.43,
+        "the linear interval would run past the bound"
+    );
+    assert!((lin.hi - 19.43).abs() < 1e-12 && lin.open.1, "{lin:?}");
     assert!((prof.hi - 19.43).abs() < 1e-9 && prof.open.1, "{prof:?}");
     assert_eq!(s.ci95().unwrap().method, CiMethod::Profile);
     // Its lower end is a real crossing, close to the linear one.
