@@ -848,6 +848,14 @@ impl Problem {
         })
     }
 
+    /// The unknown of kind `kind` with its bounds, where it is one.
+    pub fn param(&self, kind: ParamKind) -> Option<&Param> {
+        self.outer
+            .iter()
+            .chain(&self.inner)
+            .find(|p| p.kind == kind)
+    }
+
     /// The same problem with parameter `kind` held at `value` (for profiles).
     pub fn with_fixed(&self, kind: ParamKind, value: f64) -> Problem {
         let mut p = self.clone();

@@ -392,12 +392,7 @@ pub fn assemble(
         deciding.push("no kinetic energy gained".into());
     }
     deciding.extend(at_bound.iter().map(|k| {
-        let p = problem
-            .outer
-            .iter()
-            .chain(&problem.inner)
-            .find(|p| p.kind == *k)
-            .expect("listed");
+        let p = problem.param(*k).expect("listed");
         let (f, u) = param_unit_scale(*k);
         let side = if (state.get(*k) - p.lower).abs() <= (p.upper - state.get(*k)).abs() {
             p.lower
@@ -482,7 +477,7 @@ pub fn assemble(
         let differs: Vec<String> = interest
             .iter()
             .filter_map(|k| {
-                let p = problem.inner.iter().chain(&problem.outer).find(|p| p.kind == *k)?;
+                let p = problem.param(*k)?;
                 let (a, b) = (state.get(*k), alt.get(*k));
                 let d = match k {
                     ParamKind::Heading(_) => super::problem::wrap(b - a).abs(),
@@ -522,7 +517,7 @@ pub fn assemble(
         let wide: Vec<String> = interest
             .iter()
             .filter_map(|k| {
-                let p = problem.inner.iter().chain(&problem.outer).find(|p| p.kind == *k)?;
+                let p = problem.param(*k)?;
                 let sigma = lin.sigma_param(*k)?;
                 let (f, u) = param_unit_scale(*k);
                 (2.0 * 1.96 * sigma >= p.upper - p.lower).then(|| {
@@ -616,12 +611,7 @@ pub fn assemble(
         };
         // The linear interval never runs past the unknown's own range.
         let mut intervals = linear(state.get(k), sigma);
-        if let Some(p) = problem
-            .inner
-            .iter()
-            .chain(&problem.outer)
-            .find(|p| p.kind == k)
-        {
+        if let Some(p) = problem.param(k) {
             for iv in &mut intervals {
                 iv.open = (iv.lo < p.lower, iv.hi > p.upper);
                 iv.lo = iv.lo.max(p.lower);
@@ -669,12 +659,7 @@ pub fn assemble(
 
     let mut warnings = Vec::new();
     for k in &at_bound {
-        let p = problem
-            .outer
-            .iter()
-            .chain(&problem.inner)
-            .find(|p| p.kind == *k)
-            .expect("listed");
+        let p = problem.param(*k).expect("listed");
         let (f, u) = param_unit_scale(*k);
         warnings.push(format!(
             "{} sits on its bound ({:.4} {u} within [{:.4}, {:.4}]): the bound, not the data, decides it",
