@@ -1,0 +1,60 @@
+//! The product search (grid, Levenberg–Marquardt, one Nelder–Mead polish)
+//! against the slow oracle it replaced (grid, Nelder–Mead from every start,
+//! two restarts): the same optimum on Table 1 and on synthetic cases with an
+//! unknown heading (`docs/inverse.md`, "Outer search").
+
+mod common;
+
+use common::{Setup, synthetic};
+use precrash::estimation::outer::{self, Local};
+use precrash::estimation::{Problem, Settings};
+use precrash::rng::SplitMix64;
+
+fn agree(case: &precrash::case::Case, what: &str) {
+    let p = Problem::from_case(case).unwrap();
+    let s = Settings::default();
+    let fast = outer::search(&p, &s);
+    let oracle = outer::search_with(&p, &s, Local::NelderMead);
+    assert!(fast.inner.ok && oracle.inner.ok, "{what}");
+    let (a, b) = (fast.inner.chi2, oracle.inner.chi2);
+    assert!(
+        a <= b + 1e-6 * (1.0 + b),
+        "{what}: LM search χ² {a} above the oracle's {b}"
+    );
+    let (sa, sb) = (
+        p.state(&fast.outer, fast.inner.q.as_slice()),
+        p.state(&oracle.outer, oracle.inner.q.as_slice()),
+    );
+    for i in 0..2 {
+        assert!(
+            (sa.speeds[i] - sb.speeds[i]).abs() < 1e-3,
+            "{what}: speed {i} {} vs {}",
+            sa.speeds[i],
+            sb.speeds[i]
+        );
+    }
+    assert!(
+        fast.counters.evaluations < oracle.counters.evaluations,
+        "{what}: {} inner solves against the oracle's {}",
+        fast.counters.evaluations,
+        oracle.counters.evaluations
+    );
+}
+
+#[test]
+fn the_product_search_finds_the_oracles_optimum() {
+    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
+    agree(&table1, "Table 1");
+    let mut g = SplitMix64::new(31);
+    for k in 0..4 {
+        let (case, _) = synthetic(
+            &mut g,
+            Setup {
+                noise: 0.05,
+                free_heading_1: true,
+                impulse_sigma: None,
+            },
+        );
+        agree(&case, &format!("synthetic {k}"));
+    }
+}
