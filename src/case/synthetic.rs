@@ -242,8 +242,18 @@ pub fn add_evidence(raw: &mut RawCase, collision: &Collision, opts: &EvidenceOpt
                     let s = 5.0;
                     table(&[("value", noisy(units::deg(r), s)), ("sigma", s)])
                 });
+            // A distance is positive: its noisy reading is drawn from the
+            // Gaussian truncated to d > 0 (redrawn; a vehicle that barely
+            // moves, like a 10⁷ kg object, could otherwise read −0.04 m).
+            let mut reading = noisy(d, sd);
+            for _ in 0..1000 {
+                if reading > 0.0 {
+                    break;
+                }
+                reading = noisy(d, sd);
+            }
             v.runout = Some(RawRunout {
-                distance: Some(table(&[("value", noisy(d, sd)), ("sigma", sd)])),
+                distance: Some(table(&[("value", reading), ("sigma", sd)])),
                 drag: Some(table(&[
                     ("value", noisy(opts.drag.0, opts.drag.1)),
                     ("sigma", opts.drag.1),
