@@ -868,7 +868,12 @@ pub fn assemble(
     let sensitivity = sensitivity::table(problem, &state, &lin, &names, &fn_refs);
     // Condition number above 50 of the column-scaled Jacobian: some
     // combination is determined far less well than the rest.
-    if lin.null_direction.is_none() && lin.singular_ratio < 0.02 {
+    // (A ratio below the identifiability limit without a null direction is
+    // a nuisance, reported below; its condition number is infinite.)
+    if lin.null_direction.is_none()
+        && lin.singular_ratio < 0.02
+        && lin.singular_ratio >= settings.identifiability_ratio
+    {
         warnings.push(format!(
             "weakly determined: the smallest singular value is {:.1e} of the largest (condition number {:.0}); intervals are wide and the linear ones approximate: prefer the profile or Monte Carlo ones",
             lin.singular_ratio,
