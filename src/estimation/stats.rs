@@ -43,19 +43,21 @@ pub fn chi2_upper_quantile(p: f64, dof: usize) -> Option<f64> {
 mod tests {
     use super::*;
 
+    /// (χ², k, upper-tail p): critical values from standard χ² tables
+    /// (e.g. NIST/SEMATECH e-Handbook §1.3.6.7.4).
+    const TABLE: [(f64, usize, f64); 7] = [
+        (3.841_459, 1, 0.05),
+        (6.634_897, 1, 0.01),
+        (10.827_566, 1, 0.001),
+        (5.991_465, 2, 0.05),
+        (18.307_038, 10, 0.05),
+        (29.588_298, 10, 0.001),
+        (124.342_113, 100, 0.05),
+    ];
+
     #[test]
     fn chi2_table_values() {
-        // Critical values from standard χ² tables (e.g. NIST/SEMATECH e-Handbook §1.3.6.7.4).
-        let cases = [
-            (3.841_459, 1, 0.05),
-            (6.634_897, 1, 0.01),
-            (10.827_566, 1, 0.001),
-            (5.991_465, 2, 0.05),
-            (18.307_038, 10, 0.05),
-            (29.588_298, 10, 0.001),
-            (124.342_113, 100, 0.05),
-        ];
-        for (x, k, p) in cases {
+        for (x, k, p) in TABLE {
             let got = chi2_p_value(x, k).unwrap();
             assert!(
                 (got - p).abs() < 1e-6 * p.max(1e-3) * 10.0,
@@ -97,15 +99,7 @@ mod tests {
     #[test]
     fn quantiles_invert_the_table_values() {
         // The same table, read the other way, to the table's 7 digits.
-        for (x, k, p) in [
-            (3.841_459, 1, 0.05),
-            (6.634_897, 1, 0.01),
-            (10.827_566, 1, 0.001),
-            (5.991_465, 2, 0.05),
-            (18.307_038, 10, 0.05),
-            (29.588_298, 10, 0.001),
-            (124.342_113, 100, 0.05),
-        ] {
+        for (x, k, p) in TABLE {
             let got = chi2_upper_quantile(p, k).unwrap();
             assert!((got - x).abs() < 2e-6 * x, "p={p}, k={k}: {got} vs {x}");
         }
