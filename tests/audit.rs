@@ -13,51 +13,75 @@ use precrash::estimation::{Problem, Settings, Status, audit, outer, reconstruct,
 use precrash::forward;
 use precrash::rng::SplitMix64;
 
-fn forward_example() -> case::Case {
-    let text = std::fs::read_to_string("cases/evidence-edr.toml").unwrap();
-    case::from_str(&text, Path::new("cases/evidence-edr.toml")).unwrap()
-}
-
 /// The truth of `cases/evidence-edr.toml` (restitution 0.1, energy dissipated)
 /// passes; the same impulse turned round (S_n < 0), or four times as large
-/// (e = 4·0.1 + 3 = 3.4 > 1, since w' is affine in |S|), is caught and named.
+/// (e = 4·0.1 + 3 = 3.4 > 1, since w' is affine in S), is caught and named,
+/// in the Cartesian parameterisation the case gets (`docs/inverse.md`) and
+/// in its angular form.
 #[test]
 fn the_audit_names_each_broken_constraint() {
-    let case = forward_example();
+    // The recorder's Δv alone (departures removed): linear in the impulse.
+    let text = std::fs::read_to_string("cases/evidence-edr.toml").unwrap();
+    let mut kept = Vec::new();
+    let mut skip = false;
+    for line in text.lines() {
+        if line.starts_with('[') {
+            skip = line == "[vehicles.departure]";
+        }
+        if !skip {
+            kept.push(line);
+        }
+    }
+    let case = case::from_str(&kept.join("\n"), Path::new("edr-only.toml")).unwrap();
     let p = Problem::from_case(&case).unwrap();
+    assert!(p.cartesian && p.outer.is_empty(), "{:?}", p.outer);
     let s_true =
         nalgebra::Vector3::<f64>::new(16671.50069893738, -5557.166899645792, -1111.4333799291587);
-    let (phi, psi, mag) = (
-        s_true.y.atan2(s_true.x),
-        (s_true.z / s_true.norm()).asin(),
-        s_true.norm(),
-    );
-    let names: Vec<_> = p.outer.iter().map(|q| q.kind).collect();
-    assert_eq!(names.len(), 2, "{names:?}");
-    let at = |phi: f64, psi: f64, mag: f64| {
-        let outer = [phi, psi];
-        let inner = [20.0, 15.0, mag];
-        let s = p.state(&outer, &inner);
-        audit::check(&p, &outer, &inner, &s)
+    let at = |s: nalgebra::Vector3<f64>| {
+        let inner = [20.0, 15.0, s.x, s.y, s.z];
+        let st = p.state(&[], &inner);
+        (
+            audit::check(&p, &[], &inner, &st),
+            p.restitution(&st).unwrap(),
+        )
     };
-    assert!(at(phi, psi, mag).is_empty(), "{:?}", at(phi, psi, mag));
-    let e = p
-        .restitution(&p.state(&[phi, psi], &[20.0, 15.0, mag]))
-        .unwrap();
+    let (ok, e) = at(s_true);
+    assert!(ok.is_empty(), "{ok:?}");
     assert!((e - 0.1).abs() < 1e-9, "truth restitution {e}");
 
-    let big = at(phi, psi, 4.0 * mag);
+    let (big, e4) = at(4.0 * s_true);
     let text: Vec<String> = big.iter().map(|v| v.to_string()).collect();
     assert!(
         text.iter().any(|t| t.contains("restitution ≤ 1")),
         "{text:?}"
     );
-    let e4 = p
-        .restitution(&p.state(&[phi, psi], &[20.0, 15.0, 4.0 * mag]))
-        .unwrap();
     assert!((e4 - 3.4).abs() < 1e-9, "e at 4|S|: {e4}");
 
-    let turned = at(phi + std::f64::consts::PI, -psi, mag);
+    let (turned, _) = at(-s_true);
+    let text: Vec<String> = turned.iter().map(|v| v.to_string()).collect();
+    assert!(
+        text.iter().any(|t| t.contains("compression S_n ≥ 0")),
+        "{text:?}"
+    );
+    // S_n's own bound (≥ 0) is broken too.
+    assert!(text.iter().any(|t| t.contains("impulse S_n")), "{text:?}");
+
+    // The angular form of the same problem: (φ, ψ) outer, |S| inner.
+    let a = p.angular();
+    let names: Vec<_> = a.outer.iter().map(|q| q.kind).collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    let (phi, psi, mag) = (
+        s_true.y.atan2(s_true.x),
+        (s_true.z / s_true.norm()).asin(),
+        s_true.norm(),
+    );
+    let check = |phi: f64, psi: f64, mag: f64| {
+        let outer = [phi, psi];
+        let inner = [20.0, 15.0, mag];
+        audit::check(&a, &outer, &inner, &a.state(&outer, &inner))
+    };
+    assert!(check(phi, psi, mag).is_empty());
+    let turned = check(phi + std::f64::consts::PI, -psi, mag);
     let text: Vec<String> = turned.iter().map(|v| v.to_string()).collect();
     assert!(
         text.iter().any(|t| t.contains("compression S_n ≥ 0")),

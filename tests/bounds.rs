@@ -50,8 +50,10 @@ fn a_speed_decided_by_the_restitution_bound_is_a_range() {
     let r = reconstruct(&case, &Settings::default()).unwrap();
     assert_eq!(r.status, Status::BoundLimited, "{}", r.status_detail);
     assert!(!r.status.trustworthy());
+    // Every e in [0, 1] fits exactly: which end the search stops at is not
+    // the data's to decide, so either restitution bound may be named.
     assert!(
-        r.status_detail.contains("restitution ≤ 1"),
+        r.status_detail.contains("restitution ≤ 1") || r.status_detail.contains("restitution ≥ 0"),
         "{}",
         r.status_detail
     );

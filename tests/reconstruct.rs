@@ -104,8 +104,14 @@ fn collinear_without_impulse_is_not_identifiable() {
     let text = common::COLLINEAR;
     let case = precrash::case::from_str(text, std::path::Path::new("collinear.toml")).unwrap();
     let r = reconstruct(&case, &Settings::default()).unwrap();
-    assert_eq!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
-    let d = r.undetermined.expect("the free direction is named");
+    // Where on the valley the search stops is arbitrary: inside it (not
+    // identifiable), or at the bound speed 2 ≥ 0 (limited by that bound,
+    // and the direction the data leave free is named either way).
+    let d = match r.status {
+        Status::NotIdentifiable => r.undetermined.clone().expect("the free direction is named"),
+        Status::BoundLimited => r.status_detail.clone(),
+        other => panic!("{other:?}: {}", r.status_detail),
+    };
     assert!(d.contains("speed 1") && d.contains("speed 2"), "{d}");
     // The speeds have no σ: never a tight, wrong number.
     assert!(r.vehicles[0].speed.sigma.is_none());
@@ -163,11 +169,13 @@ fn inconsistent_data_are_rejected() {
     );
 }
 
-/// A search cut short reports the iteration limit instead of a number.
+/// A search cut short reports the iteration limit instead of a number (the
+/// seed's printed model: its direction φ is an outer unknown beside the
+/// heading, so there is a search to cut short).
 #[test]
 fn iteration_limit_is_a_status() {
     let mut g = SplitMix64::new(8);
-    let (case, _) = synthetic(
+    let (mut case, _) = synthetic(
         &mut g,
         Setup {
             noise: 0.05,
@@ -175,6 +183,7 @@ fn iteration_limit_is_a_status() {
             impulse_sigma: None,
         },
     );
+    case.model = precrash::case::ModelKind::NtbRatio;
     let settings = Settings {
         iterations_per_dim: 1,
         lm_iterations: 1,

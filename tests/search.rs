@@ -58,3 +58,57 @@ fn the_product_search_finds_the_oracles_optimum() {
         agree(&case, &format!("synthetic {k}"));
     }
 }
+
+/// The Cartesian parameterisation (impulse components inner, only headings
+/// outer) against the angular form of the same problem searched by the slow
+/// oracle: both describe the same impulses with S_n ≥ 0, so the optimum
+/// must agree (`docs/inverse.md`, "Parameterisation"), with headings known
+/// (no outer search at all) and unknown, |S| measured or not.
+#[test]
+fn the_cartesian_form_finds_the_angular_optimum() {
+    let check = |case: &precrash::case::Case, what: &str| {
+        let p = Problem::from_case(case).unwrap();
+        assert!(p.cartesian, "{what}");
+        let angular = p.angular();
+        assert!(!angular.cartesian && angular.outer.len() >= p.outer.len() + 2);
+        let s = Settings::default();
+        let fast = outer::search(&p, &s);
+        let oracle = outer::search_with(&angular, &s, Local::NelderMead);
+        assert!(fast.inner.ok && oracle.inner.ok, "{what}");
+        let (a, b) = (fast.inner.chi2, oracle.inner.chi2);
+        assert!(
+            a <= b + 1e-6 * (1.0 + b),
+            "{what}: Cartesian χ² {a} above the angular oracle's {b}"
+        );
+        let sa = p.state(&fast.outer, fast.inner.q.as_slice());
+        let sb = angular.state(&oracle.outer, oracle.inner.q.as_slice());
+        for i in 0..2 {
+            assert!(
+                (sa.speeds[i] - sb.speeds[i]).abs() < 1e-3,
+                "{what}: speed {i} {} vs {}",
+                sa.speeds[i],
+                sb.speeds[i]
+            );
+        }
+        assert!(
+            (sa.impulse().ntb - sb.impulse().ntb).norm() < 1e-4 * (1.0 + sb.magnitude),
+            "{what}: impulse {} vs {}",
+            sa.impulse().ntb,
+            sb.impulse().ntb
+        );
+    };
+    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
+    check(&table1, "Table 1");
+    let mut g = SplitMix64::new(1216);
+    for k in 0..6 {
+        let (case, _) = synthetic(
+            &mut g,
+            Setup {
+                noise: 0.05,
+                free_heading_1: k % 2 == 0,
+                impulse_sigma: (k % 3 == 0).then_some(200.0),
+            },
+        );
+        check(&case, &format!("synthetic {k}"));
+    }
+}

@@ -55,9 +55,12 @@ pub struct InnerMaps {
     vehicles: [VehicleMaps; 2],
     /// Normal velocity at O before and after, `(w, w')`, where defined.
     closing: Option<[Affine; 2]>,
+    /// The impulse on vehicle 2 in n, t, b, where it is Cartesian in the
+    /// inner block (then |S|, θ and θ_b are not affine in it).
+    impulse: Option<[Affine; 3]>,
 }
 
-const N: usize = 3 * 3 * 2 + 2 + 2;
+const N: usize = 3 * 3 * 2 + 2 + 2 + 3;
 
 impl InnerMaps {
     /// The maps at outer parameters `outer`, from `k + 1` forward evaluations.
@@ -79,6 +82,8 @@ impl InnerMaps {
                 x[20] = w;
                 x[21] = wa;
             }
+            let s2 = o.frame.to_ntb(&o.received[1]);
+            x[22..25].copy_from_slice(s2.as_slice());
             x
         });
         let rows: Vec<Affine> = rows.into_iter().map(|(g, c)| Affine { g, c }).collect();
@@ -95,9 +100,13 @@ impl InnerMaps {
             .c
             .is_finite()
             .then(|| [rows[20].clone(), rows[21].clone()]);
+        let impulse = p
+            .cartesian
+            .then(|| [rows[22].clone(), rows[23].clone(), rows[24].clone()]);
         Self {
             vehicles: [vehicle(0), vehicle(1)],
             closing,
+            impulse,
         }
     }
 
@@ -169,6 +178,25 @@ impl InnerMaps {
             // Σ ½ m (|u|² − |v|²) − Σ ½ J ω², pre-impact rotation zero; used
             // only where every rate is predicted (both contact points).
             Observable::EnergyDissipated => self.energy_balance(q),
+            // ‖S‖ and the ratios of the Cartesian impulse. At S = 0 the
+            // gradient of ‖S‖ is taken along n (the direction of a push).
+            Observable::ImpulseMagnitude => {
+                let s = self.impulse.as_ref()?;
+                let v = [0, 1, 2].map(|a| s[a].at(q));
+                let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                if norm > 0.0 {
+                    let g = (&s[0].g * v[0] + &s[1].g * v[1] + &s[2].g * v[2]) / norm;
+                    (norm, g)
+                } else {
+                    (0.0, s[0].g.clone())
+                }
+            }
+            Observable::Theta | Observable::ThetaB => {
+                let s = self.impulse.as_ref()?;
+                let num = if o == Observable::Theta { &s[0] } else { &s[2] };
+                let (x, y) = (num.at(q), s[1].at(q));
+                (x / y, (&num.g * (1.0 / y)) - &s[1].g * (x / (y * y)))
+            }
             Observable::Restitution => {
                 let [w, wa] = self.closing.as_ref()?;
                 let (x, xa) = (w.at(q), wa.at(q));
@@ -224,18 +252,49 @@ friction = { value = 0.8, sigma = 0.05 }
 braked = 0.6
 rotation = { value = -60.0, sigma = 5.0 }
 "#;
-        let case = case::from_str(text, Path::new("maps.toml")).unwrap();
-        let p = Problem::from_case(&case).unwrap();
-        assert_eq!(p.inner.len(), 5, "{:?}", p.inner);
-        let outer = [-0.3, 0.05];
-        let maps = InnerMaps::new(&p, &outer);
-        let q = DVector::from_vec(vec![17.0, 12.0, 15_000.0, 6.5, 4.6]);
-        let pred = p.predict(&p.state(&outer, q.as_slice()));
+        // |S| measured and a prior on θ: nonlinear rows of the Cartesian form.
+        let text = text
+            .replace(
+                "[impact]\n",
+                "[impact]\nimpulse = { value = 16000.0, sigma = 300.0 }\n",
+            )
+            .replacen(
+                "[[vehicles]]",
+                "[priors]\ntheta = { value = 3.0, sigma = 0.5 }\n[[vehicles]]",
+                1,
+            );
+        let case = case::from_str(&text, Path::new("maps.toml")).unwrap();
+        let cartesian = Problem::assemble(&case).unwrap();
+        assert!(cartesian.cartesian);
+        // The angular form: (φ, ψ) outer; speeds, |S|, decelerations inner.
+        let angular = cartesian.angular();
+        let seen_angular = check(&angular, &[-0.3, 0.05], &[17.0, 12.0, 15_000.0, 6.5, 4.6]);
+        // The Cartesian form: speeds, S_n, S_t, S_b, decelerations inner; |S|
+        // and θ are nonlinear rows there.
+        let seen_cartesian = check(
+            &cartesian,
+            &[],
+            &[17.0, 12.0, 14_000.0, -4_300.0, 750.0, 6.5, 4.6],
+        );
+        // 2 distances, 2 rotations, 2 departures, the energy, the restitution;
+        // and in the Cartesian form |S| and θ too.
+        assert_eq!((seen_angular, seen_cartesian), (8, 10));
+    }
+
+    /// Checks every nonlinear row's value and gradient at `(outer, q)`;
+    /// returns how many rows were nonlinear.
+    fn check(p: &Problem, outer: &[f64], q: &[f64]) -> usize {
+        assert_eq!(p.inner.len(), q.len(), "{:?}", p.inner);
+        let maps = InnerMaps::new(p, outer);
+        let q = DVector::from_vec(q.to_vec());
+        let pred = p.predict(&p.state(outer, q.as_slice()));
         let mut seen = 0;
         for (r, m) in p.measurements.iter().enumerate() {
             let Some((v, g)) = maps.nonlinear(m.observable, m.value, &q) else {
+                assert!(p.is_affine(m.observable), "{}", m.label);
                 continue;
             };
+            assert!(!p.is_affine(m.observable), "{}", m.label);
             seen += 1;
             assert!(
                 (v - pred[r]).abs() <= 1e-9 * (1.0 + v.abs()),
@@ -248,8 +307,8 @@ rotation = { value = -60.0, sigma = 5.0 }
                 let (mut qp, mut qm) = (q.clone(), q.clone());
                 qp[j] += h;
                 qm[j] -= h;
-                let fp = p.predict(&p.state(&outer, qp.as_slice()))[r];
-                let fm = p.predict(&p.state(&outer, qm.as_slice()))[r];
+                let fp = p.predict(&p.state(outer, qp.as_slice()))[r];
+                let fm = p.predict(&p.state(outer, qm.as_slice()))[r];
                 let fd = (fp - fm) / (2.0 * h);
                 assert!(
                     (g[j] - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
@@ -259,7 +318,6 @@ rotation = { value = -60.0, sigma = 5.0 }
                 );
             }
         }
-        // 2 distances, 2 rotations, 2 departures, the energy, the restitution.
-        assert_eq!(seen, 8);
+        seen
     }
 }

@@ -3,14 +3,17 @@
 //!
 //! When the unconstrained least-squares minimiser lies within the bounds it is
 //! the QP's solution (the problem is convex), and it is taken directly.
-//! Otherwise clarabel solves the bounded QP; its active set is then *polished*:
-//! the active bounds are fixed and the rest solved exactly by least squares,
-//! because an interior-point solution sits off an active bound by up to ~1e-4
-//! (see `../shared/notes/dependencies.md`), which would blur the outer search.
+//! Otherwise an active-set method (exact KKT solves) looks for a point that
+//! is feasible with multipliers ≥ 0; clarabel solves the QP only where it
+//! does not settle or the friction cone (a second-order cone) is active, and its active set is then *polished*: the
+//! active rows held with equality and the rest solved exactly, because an
+//! interior-point solution sits off an active bound by up to ~1e-4 (see
+//! `../shared/notes/dependencies.md`), which would blur the outer search.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT,
+    SolverStatus, ZeroConeT,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -66,6 +69,48 @@ impl Failure {
     }
 }
 
+/// Coulomb friction on the Cartesian impulse, `√(S_t² + S_b²) ≤ μ S_n`: a
+/// second-order cone over three inner unknowns, which clarabel takes as it
+/// is (`docs/inverse.md`, "Parameterisation").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cone {
+    /// Indices of S_n, S_t, S_b in the inner block.
+    pub ntb: [usize; 3],
+    /// Friction coefficient μ.
+    pub mu: f64,
+}
+
+impl Cone {
+    /// `√(S_t² + S_b²) − μ S_n` at `q` (≤ 0 inside).
+    pub fn excess(&self, q: &DVector<f64>) -> f64 {
+        let [n, t, b] = self.ntb;
+        q[t].hypot(q[b]) - self.mu * q[n]
+    }
+
+    /// Moves `q` onto the cone where it lies (by round-off) outside: the
+    /// tangential part scaled to μ S_n, S_n ≥ 0.
+    fn project(&self, q: &mut DVector<f64>) {
+        let [n, t, b] = self.ntb;
+        q[n] = q[n].max(0.0);
+        let tangential = q[t].hypot(q[b]);
+        let limit = self.mu * q[n];
+        if tangential > limit {
+            let f = if tangential > 0.0 {
+                limit / tangential
+            } else {
+                0.0
+            };
+            q[t] *= f;
+            q[b] *= f;
+        }
+    }
+
+    fn holds(&self, q: &DVector<f64>) -> bool {
+        let [n, t, b] = self.ntb;
+        self.excess(q) <= 1e-9 * (1.0 + q[n].abs() + q[t].abs() + q[b].abs())
+    }
+}
+
 /// Least squares `min ‖M x − r‖` by SVD (minimum-norm where rank-deficient).
 fn least_squares(m: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
     if m.ncols() == 0 {
@@ -77,42 +122,95 @@ fn least_squares(m: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
         .unwrap_or_else(|_| DVector::zeros(m.ncols()))
 }
 
-/// `min ‖M x − r‖` subject to `E x = d`, by the KKT system; `None` if singular.
-fn equality_least_squares(
-    m: &DMatrix<f64>,
-    r: &DVector<f64>,
-    e: &DMatrix<f64>,
-    d: &DVector<f64>,
-) -> Option<DVector<f64>> {
-    let (k, p) = (m.ncols(), e.nrows());
-    let mut kkt = DMatrix::zeros(k + p, k + p);
-    kkt.view_mut((0, 0), (k, k)).copy_from(&(m.transpose() * m));
-    kkt.view_mut((0, k), (k, p)).copy_from(&e.transpose());
-    kkt.view_mut((k, 0), (p, k)).copy_from(e);
-    let mut rhs = DVector::zeros(k + p);
-    rhs.rows_mut(0, k).copy_from(&(m.transpose() * r));
-    rhs.rows_mut(k, p).copy_from(d);
-    let sol = kkt.lu().solve(&rhs)?;
-    let x = sol.rows(0, k).into_owned();
-    x.iter().all(|v| v.is_finite()).then_some(x)
+/// A row `e·x ≤ d` (or `= d`) in the scaled variables, unit norm.
+#[derive(Debug, Clone)]
+struct Row {
+    e: DVector<f64>,
+    d: f64,
+    /// What it is: bound `Lower(j)`/`Upper(j)` of unknown j, or constraint i.
+    origin: Origin,
 }
 
-/// Whether `q` lies within the bounds and satisfies every row (tolerance 1e-9 relative).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Origin {
+    Lower(usize),
+    Upper(usize),
+    Constraint(usize),
+}
+
+/// `min ½‖M x − r‖²` subject to `E x = d` by the KKT system
+/// `[MᵀM Eᵀ; E 0] (x, λ) = (Mᵀr, d)`, solved by SVD so that a face on which
+/// the data leave a direction free, or rows that depend on each other, still
+/// give a minimiser (the minimum-norm one). `None` where the rows
+/// contradict each other. `λ` are the multipliers: for a row held as an
+/// inequality `e·x ≤ d`, `λ ≥ 0` at the optimum (Nocedal & Wright,
+/// "Numerical Optimization", 2nd ed., Thm. 16.4 and §16.5).
+fn kkt(m: &DMatrix<f64>, r: &DVector<f64>, rows: &[&Row]) -> Option<(DVector<f64>, DVector<f64>)> {
+    let (k, p) = (m.ncols(), rows.len());
+    if p == 0 {
+        return Some((least_squares(m, r), DVector::zeros(0)));
+    }
+    let mut kkt = DMatrix::zeros(k + p, k + p);
+    kkt.view_mut((0, 0), (k, k)).copy_from(&(m.transpose() * m));
+    for (i, row) in rows.iter().enumerate() {
+        for j in 0..k {
+            kkt[(k + i, j)] = row.e[j];
+            kkt[(j, k + i)] = row.e[j];
+        }
+    }
+    let mut rhs = DVector::zeros(k + p);
+    rhs.rows_mut(0, k).copy_from(&(m.transpose() * r));
+    for (i, row) in rows.iter().enumerate() {
+        rhs[k + i] = row.d;
+    }
+    let svd = kkt.clone().svd(true, true);
+    let tol = svd.singular_values.max() * 1e-12 * ((k + p) as f64);
+    let z = svd.solve(&rhs, tol).ok()?;
+    let residual = (&kkt * &z - &rhs).amax();
+    if residual.is_nan() || residual > 1e-8 * (1.0 + rhs.amax()) || z.iter().any(|v| !v.is_finite())
+    {
+        return None;
+    }
+    Some((z.rows(0, k).into_owned(), z.rows(k, p).into_owned()))
+}
+
+/// Whether `q` lies within the bounds and satisfies every row and the
+/// friction cone (tolerance 1e-9 relative).
 pub(crate) fn feasible(
     q: &DVector<f64>,
     bounds: &[Param],
     constraints: &[InnerConstraint],
+    cone: Option<&Cone>,
 ) -> bool {
     let tol = |h: f64| 1e-9 * (1.0 + h.abs());
     q.iter()
         .zip(bounds)
         .all(|(x, p)| *x >= p.lower && *x <= p.upper)
-        && constraints.iter().all(|c| c.g.dot(q) <= c.h + tol(c.h))
+        && constraints.iter().all(|c| {
+            let v = c.g.dot(q);
+            v <= c.h + tol(c.h) && (!c.equality || v >= c.h - tol(c.h))
+        })
+        && cone.is_none_or(|c| c.holds(q))
 }
+
+/// Steps of the active-set method before clarabel is asked (each one KKT
+/// solve of at most a dozen unknowns). Where it cycles, does not settle
+/// within these steps, or the friction cone is active, clarabel's
+/// interior-point method decides.
+pub const ACTIVE_SET_BUDGET: usize = 40;
 
 /// Solves the bounded, linearly constrained weighted least-squares problem.
 /// `a`, `c`: the affine predictions; `y`, `sigma`: measurements; `bounds`:
-/// box on each inner parameter; `constraints`: rows `g·q ≤ h`.
+/// box on each inner parameter; `constraints`: rows `g·q ≤ h` (or `= h`);
+/// `cone`: the friction cone on the Cartesian impulse, where there is one.
+///
+/// The QP is convex, so a point that is feasible and satisfies the KKT
+/// conditions on some active set (multipliers ≥ 0) is its solution. The
+/// unconstrained minimiser first (equalities held), then an active-set
+/// method (most violated row in, negative multiplier out), each step an
+/// exact KKT solve; clarabel only where it does not settle within
+/// [`ACTIVE_SET_BUDGET`] steps or the friction cone is active
+/// (`docs/inverse.md`, "Inner problem").
 pub fn solve(
     a: &DMatrix<f64>,
     c: &DVector<f64>,
@@ -120,6 +218,7 @@ pub fn solve(
     sigma: &DVector<f64>,
     bounds: &[Param],
     constraints: &[InnerConstraint],
+    cone: Option<&Cone>,
 ) -> InnerSolution {
     let k = bounds.len();
     let nc = constraints.len();
@@ -154,101 +253,177 @@ pub fn solve(
         ok: false,
         failure: Some(why),
     };
-    if m.iter().chain(r.iter()).any(|v| !v.is_finite()) {
+    if m.iter().chain(r.iter()).any(|v| !v.is_finite())
+        || constraints
+            .iter()
+            .any(|c| !c.h.is_finite() || c.g.iter().any(|v| !v.is_finite()))
+    {
         return failed(DVector::zeros(k), Failure::NonFinite);
     }
 
-    let q = unscale(&least_squares(&m, &r));
-    if feasible(&q, bounds, constraints) {
-        let chi2 = chi2_of(&q);
-        return InnerSolution {
-            q,
-            chi2,
-            active: vec![false; k],
-            active_constraints: vec![false; nc],
-            used_qp: false,
-            ok: true,
-            failure: None,
-        };
+    // Every row in the scaled variables, normalised to unit length.
+    let unit = |e: DVector<f64>, d: f64, origin: Origin| -> Row {
+        let n = e.norm().max(1e-300);
+        Row {
+            e: e / n,
+            d: d / n,
+            origin,
+        }
+    };
+    let mut equalities: Vec<Row> = Vec::new();
+    let mut candidates: Vec<Row> = Vec::new();
+    for (j, b) in bounds.iter().enumerate() {
+        let ej = DVector::from_fn(k, |i, _| if i == j { 1.0 } else { 0.0 });
+        if b.lower == b.upper {
+            equalities.push(unit(ej, b.lower / scale[j], Origin::Lower(j)));
+            continue;
+        }
+        if b.lower.is_finite() {
+            candidates.push(unit(-&ej, -b.lower / scale[j], Origin::Lower(j)));
+        }
+        if b.upper.is_finite() {
+            candidates.push(unit(ej, b.upper / scale[j], Origin::Upper(j)));
+        }
     }
-
-    // One violated constraint row alone: the minimiser with that row held as
-    // an equality is the QP's solution when it satisfies every other bound and
-    // row (convexity: the unconstrained minimiser violates the row, so its
-    // multiplier is ≥ 0, and the KKT conditions hold). The common case of an
-    // active restitution or energy row, without an interior-point solve.
-    let tol = |h: f64| 1e-9 * (1.0 + h.abs());
-    let violated: Vec<usize> = (0..nc)
-        .filter(|&i| constraints[i].g.dot(&q) > constraints[i].h + tol(constraints[i].h))
-        .collect();
-    let in_bounds = q
-        .iter()
-        .zip(bounds)
-        .all(|(x, p)| *x >= p.lower && *x <= p.upper);
-    if let [i] = violated[..]
-        && in_bounds
-    {
-        let con = &constraints[i];
-        let row = DMatrix::from_row_slice(
-            1,
-            k,
-            &(0..k).map(|j| con.g[j] * scale[j]).collect::<Vec<_>>(),
-        );
-        if let Some(x) = equality_least_squares(&m, &r, &row, &DVector::from_element(1, con.h)) {
-            let qe = unscale(&x);
-            let others_hold = constraints
-                .iter()
-                .enumerate()
-                .all(|(j, c)| j == i || c.g.dot(&qe) <= c.h + tol(c.h));
-            if others_hold
-                && qe
-                    .iter()
-                    .zip(bounds)
-                    .all(|(x, p)| *x >= p.lower && *x <= p.upper)
-            {
-                let chi2 = chi2_of(&qe);
-                let mut active_constraints = vec![false; nc];
-                active_constraints[i] = true;
-                return InnerSolution {
-                    q: qe,
-                    chi2,
-                    active: vec![false; k],
-                    active_constraints,
-                    used_qp: true,
-                    ok: true,
-                    failure: None,
-                };
-            }
+    for (i, con) in constraints.iter().enumerate() {
+        let e = DVector::from_iterator(k, (0..k).map(|j| con.g[j] * scale[j]));
+        let row = unit(e, con.h, Origin::Constraint(i));
+        if con.equality {
+            equalities.push(row);
+        } else {
+            candidates.push(row);
         }
     }
 
-    // The QP in the scaled variables x: ½ xᵀ P x + fᵀ x, P = MᵀM, f = −Mᵀ r;
-    // rows: bounds x ≤ u/s, −x ≤ −l/s, and constraints (g ∘ s)·x ≤ h, all in
-    // one nonnegative cone.
+    // A solution on active set `held`: bounds put exactly on their value.
+    let settle = |x: &DVector<f64>, held: &[&Row]| -> (DVector<f64>, Vec<bool>, Vec<bool>) {
+        let mut q = unscale(x);
+        let mut active = vec![false; k];
+        let mut active_constraints = vec![false; nc];
+        for row in held {
+            match row.origin {
+                Origin::Lower(j) => {
+                    q[j] = bounds[j].lower;
+                    active[j] = true;
+                }
+                Origin::Upper(j) => {
+                    q[j] = bounds[j].upper;
+                    active[j] = true;
+                }
+                Origin::Constraint(i) => active_constraints[i] = true,
+            }
+        }
+        (q, active, active_constraints)
+    };
+    let solution = |q: DVector<f64>, active, active_constraints, used_qp| {
+        let chi2 = chi2_of(&q);
+        InnerSolution {
+            q,
+            chi2,
+            active,
+            active_constraints,
+            used_qp,
+            ok: true,
+            failure: None,
+        }
+    };
+
+    // 1. The minimiser with the equalities held; 2. an active-set method:
+    // add the most violated row, drop a row whose multiplier is negative,
+    // each step an exact KKT solve (Nocedal & Wright §16.5); a point that
+    // is feasible with every multiplier ≥ 0 is the optimum (convexity).
+    let mut held: Vec<usize> = Vec::new();
+    let best: Option<InnerSolution> = None;
+    let mut seen: Vec<Vec<usize>> = Vec::new();
+    for _ in 0..ACTIVE_SET_BUDGET {
+        let rows: Vec<&Row> = equalities
+            .iter()
+            .chain(held.iter().map(|&i| &candidates[i]))
+            .collect();
+        let Some((x, lambda)) = kkt(&m, &r, &rows) else {
+            break;
+        };
+        // A held row pulling the wrong way: let it go (the most negative).
+        let lmax = lambda.amax();
+        let worst = held
+            .iter()
+            .enumerate()
+            .map(|(h, _)| (h, lambda[equalities.len() + h]))
+            .filter(|(_, l)| *l < -1e-9 * (1.0 + lmax))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((h, _)) = worst {
+            held.remove(h);
+            continue;
+        }
+        // The most violated row not held (scaled rows: violations compare).
+        let violated = candidates
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !held.contains(i))
+            .map(|(i, row)| (i, row.e.dot(&x) - row.d))
+            .filter(|(_, v)| *v > 1e-10 * (1.0 + x.amax()))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let (q, active, active_constraints) = settle(&x, &rows);
+        match violated {
+            Some((i, _)) => {
+                let mut next = held.clone();
+                next.push(i);
+                next.sort_unstable();
+                if seen.contains(&next) {
+                    // A cycle: leave it to the interior-point method.
+                    break;
+                }
+                seen.push(next.clone());
+                held = next;
+            }
+            None if feasible(&q, bounds, constraints, None) => {
+                if cone.is_none_or(|c| c.holds(&q)) {
+                    return solution(q, active, active_constraints, !rows.is_empty());
+                }
+                // The optimum without the cone lies outside it: the cone is
+                // active, clarabel decides.
+                break;
+            }
+            // Feasible by the scaled rows but not within tolerance in the
+            // unknowns' own units: clarabel decides.
+            None => break,
+        }
+    }
+
+    // 3. clarabel: ½ xᵀ P x + fᵀ x, P = MᵀM, f = −Mᵀ r; equalities in the
+    // zero cone, bounds and rows in the nonnegative cone, friction in a
+    // second-order cone.
     let p = m.transpose() * &m;
     let f = -(m.transpose() * &r);
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut rhs = Vec::new();
-    for (j, b) in bounds.iter().enumerate() {
-        if b.upper.is_finite() {
-            let mut row = vec![0.0; k];
-            row[j] = 1.0;
-            rows.push(row);
-            rhs.push(b.upper / scale[j]);
-        }
-        if b.lower.is_finite() {
-            let mut row = vec![0.0; k];
-            row[j] = -1.0;
-            rows.push(row);
-            rhs.push(-b.lower / scale[j]);
-        }
+    for row in equalities.iter().chain(&candidates) {
+        rows.push(row.e.iter().copied().collect());
+        rhs.push(row.d);
     }
-    for con in constraints {
-        let row: Vec<f64> = (0..k).map(|j| con.g[j] * scale[j]).collect();
-        // Normalise the row so clarabel's tolerances mean the same for every constraint.
-        let n = row.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
-        rows.push(row.iter().map(|v| v / n).collect());
-        rhs.push(con.h / n);
+    let mut cones = Vec::new();
+    if !equalities.is_empty() {
+        cones.push(ZeroConeT(equalities.len()));
+    }
+    if !candidates.is_empty() {
+        cones.push(NonnegativeConeT(candidates.len()));
+    }
+    if let Some(cone) = cone {
+        // s = b − A x ∈ SOC with s = (μ S_n, S_t, S_b), S = D x.
+        for (row_of, factor) in cone.ntb.iter().zip([cone.mu, 1.0, 1.0]) {
+            let mut row = vec![0.0; k];
+            row[*row_of] = -factor * scale[*row_of];
+            rows.push(row);
+            rhs.push(0.0);
+        }
+        cones.push(SecondOrderConeT(3));
+    }
+    let fallback = |why: Failure| match &best {
+        Some(b) => b.clone(),
+        None => failed(unscale(&least_squares(&m, &r)), why),
+    };
+    if rows.is_empty() {
+        return fallback(Failure::Solver("clarabel: nothing to solve"));
     }
     let p_dense: Vec<Vec<f64>> = (0..k)
         .map(|i| {
@@ -267,102 +442,58 @@ pub fn solve(
         .tol_feas(1e-12)
         .build()
         .expect("static clarabel settings are valid");
-    let cones = [NonnegativeConeT(rhs.len())];
     let f: Vec<f64> = f.iter().copied().collect();
     let Ok(mut solver) = DefaultSolver::new(&p_csc, &f, &a_csc, &rhs, &cones, settings) else {
-        return failed(q, Failure::Solver("clarabel: setup failed"));
+        return fallback(Failure::Solver("clarabel: setup failed"));
     };
     solver.solve();
     let status = solver.solution.status;
     if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-        return failed(q, Failure::of(status));
+        return fallback(Failure::of(status));
     }
     let x = DVector::from_vec(solver.solution.x.clone());
     let mut q = unscale(&x);
     for (qj, b) in q.iter_mut().zip(bounds) {
         *qj = qj.clamp(b.lower, b.upper);
     }
+    if let Some(cone) = cone {
+        cone.project(&mut q);
+    }
 
-    // Polish: hold the bounds and constraints clarabel found active with
-    // equality, and solve the rest exactly (KKT).
-    let near = |gap: f64, scale: f64| gap.abs() <= 1e-6 * (1.0 + scale);
-    let active: Vec<bool> = q
+    // Polish: hold the rows clarabel found active with equality and solve
+    // exactly (KKT), because an interior-point answer sits off an active
+    // bound by up to ~1e-4 (`../shared/notes/dependencies.md`). On the cone
+    // (not a row) the interior-point answer, at tolerance 1e-12 and
+    // projected onto the cone, is the answer.
+    let on_cone = cone.is_some_and(|c| c.excess(&q) >= -1e-7 * (1.0 + q.norm()));
+    let xs = DVector::from_iterator(k, q.iter().zip(&scale).map(|(q, s)| q / s));
+    let held: Vec<&Row> = equalities
         .iter()
-        .zip(bounds)
-        .map(|(x, b)| near(x - b.lower, x.abs()) || near(b.upper - x, x.abs()))
+        .chain(
+            candidates
+                .iter()
+                .filter(|row| (row.d - row.e.dot(&xs)).abs() <= 1e-6 * (1.0 + xs.norm())),
+        )
         .collect();
-    let active_constraints: Vec<bool> = constraints
-        .iter()
-        .map(|con| {
-            let gn = con
-                .g
-                .component_mul(&DVector::from_vec(scale.clone()))
-                .norm()
-                .max(1e-300);
-            near((con.h - con.g.dot(&q)) / gn, x.norm())
-        })
-        .collect();
-    let mut e_rows: Vec<DVector<f64>> = Vec::new();
-    let mut d = Vec::new();
-    for (j, b) in bounds.iter().enumerate() {
-        if active[j] {
-            let target = if (q[j] - b.lower).abs() <= (b.upper - q[j]).abs() {
-                b.lower
-            } else {
-                b.upper
-            };
-            let mut row = DVector::zeros(k);
-            row[j] = 1.0;
-            e_rows.push(row);
-            d.push(target / scale[j]);
-        }
-    }
-    for (con, on) in constraints.iter().zip(&active_constraints) {
-        if *on {
-            e_rows.push(DVector::from_iterator(
-                k,
-                (0..k).map(|j| con.g[j] * scale[j]),
-            ));
-            d.push(con.h);
-        }
-    }
-    let polished = if e_rows.is_empty() {
+    let (_, active, active_constraints) = settle(&xs, &held);
+    let polished = if on_cone {
         None
     } else {
-        let e = DMatrix::from_rows(&e_rows.iter().map(|r| r.transpose()).collect::<Vec<_>>());
-        equality_least_squares(&m, &r, &e, &DVector::from_vec(d)).map(|x| {
-            let mut q = unscale(&x);
-            // Exactly on the bound, not a rounding away from it.
-            for (j, b) in bounds.iter().enumerate() {
-                if active[j] {
-                    q[j] = if (q[j] - b.lower).abs() <= (b.upper - q[j]).abs() {
-                        b.lower
-                    } else {
-                        b.upper
-                    };
-                }
-            }
-            q
-        })
+        kkt(&m, &r, &held).map(|(x, _)| settle(&x, &held).0)
     };
     let q = match polished {
         Some(pq)
-            if feasible(&pq, bounds, constraints)
+            if feasible(&pq, bounds, constraints, cone)
                 && chi2_of(&pq) <= chi2_of(&q) * (1.0 + 1e-9) + 1e-12 =>
         {
             pq
         }
         _ => q,
     };
-    let chi2 = chi2_of(&q);
-    InnerSolution {
-        q,
-        chi2,
-        active,
-        active_constraints,
-        used_qp: true,
-        ok: true,
-        failure: None,
+    let sol = solution(q, active, active_constraints, true);
+    match best {
+        Some(b) if b.chi2 < sol.chi2 => b,
+        _ => sol,
     }
 }
 
@@ -394,6 +525,7 @@ mod tests {
             &s,
             &[param(-10.0, 10.0), param(-10.0, 10.0)],
             &[],
+            None,
         );
         assert!(!sol.used_qp);
         assert!((sol.q[0] - 1.0).abs() < 1e-12 && (sol.q[1] - 2.0).abs() < 1e-12);
@@ -414,6 +546,7 @@ mod tests {
             &s,
             &[param(0.0, 2.0), param(0.0, f64::INFINITY)],
             &[],
+            None,
         );
         assert!(sol.used_qp && sol.ok);
         assert_eq!(sol.q[0], 2.0);
@@ -437,6 +570,7 @@ mod tests {
             &s,
             &[param(-10.0, 10.0), param(-10.0, 1.0)],
             &[],
+            None,
         );
         assert!((sol.q[0] - 2.0).abs() < 1e-12, "{}", sol.q);
         assert_eq!(sol.q[1], 1.0);
@@ -455,6 +589,7 @@ mod tests {
             name: "sum".into(),
             g: DVector::from_vec(vec![1.0, 1.0]),
             h: 2.0,
+            equality: false,
         };
         let sol = solve(
             &a,
@@ -463,6 +598,7 @@ mod tests {
             &s,
             &[param(-10.0, 10.0), param(-10.0, 10.0)],
             &[con],
+            None,
         );
         assert!(sol.ok && sol.used_qp);
         assert_eq!(sol.active_constraints, vec![true]);
@@ -472,5 +608,91 @@ mod tests {
             sol.q
         );
         assert!((sol.chi2 - 2.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn an_equality_row_with_an_active_bound() {
+        // min (q1 − 3)² + (q2 − 1)² with q1 + q2 = 2 and q2 ≥ 0.5 (σ = 1):
+        // on the line the minimiser (2, 0) breaks q2 ≥ 0.5, so q = (1.5, 0.5),
+        // χ² = 1.5² + 0.5² = 2.5 (by hand).
+        let a = DMatrix::identity(2, 2);
+        let c = DVector::zeros(2);
+        let y = DVector::from_vec(vec![3.0, 1.0]);
+        let s = DVector::from_element(2, 1.0);
+        let con = InnerConstraint {
+            name: "sum".into(),
+            g: DVector::from_vec(vec![1.0, 1.0]),
+            h: 2.0,
+            equality: true,
+        };
+        let sol = solve(
+            &a,
+            &c,
+            &y,
+            &s,
+            &[param(-10.0, 10.0), param(0.5, 10.0)],
+            &[con],
+            None,
+        );
+        assert!(sol.ok);
+        assert_eq!(sol.q[1], 0.5);
+        assert!((sol.q[0] - 1.5).abs() < 1e-12, "{}", sol.q);
+        assert!((sol.chi2 - 2.5).abs() < 1e-10);
+        assert_eq!(sol.active, vec![false, true]);
+        assert_eq!(sol.active_constraints, vec![true]);
+    }
+
+    #[test]
+    fn a_free_direction_on_a_face_still_gives_a_minimiser() {
+        // One measurement y = q1 + q2 = 4 for two unknowns, q1 ∈ [0, 1],
+        // q2 ∈ [0, 10], and a row q1 − q2 ≤ −3.5: a whole segment fits
+        // exactly (χ² = 0); the solver must return a point of it, not fail.
+        let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+        let c = DVector::zeros(1);
+        let y = DVector::from_element(1, 4.0);
+        let s = DVector::from_element(1, 0.1);
+        let con = InnerConstraint {
+            name: "difference".into(),
+            g: DVector::from_vec(vec![1.0, -1.0]),
+            h: -3.5,
+            equality: false,
+        };
+        let bounds = [param(0.0, 1.0), param(0.0, 10.0)];
+        let sol = solve(&a, &c, &y, &s, &bounds, std::slice::from_ref(&con), None);
+        assert!(sol.ok, "{sol:?}");
+        assert!(sol.chi2 < 1e-18, "{}", sol.chi2);
+        assert!(feasible(&sol.q, &bounds, &[con], None), "{}", sol.q);
+    }
+
+    #[test]
+    fn the_friction_cone_projects_the_impulse() {
+        // min (S_n − 1)² + (S_t − 2)² + S_b² (σ = 1) inside √(S_t² + S_b²) ≤
+        // 0.5 S_n: the projection of (1, 2, 0) onto the cone of half-angle
+        // atan 0.5 is (1.6, 0.8, 0) (by hand: distance along the edge
+        // 2/√1.25), χ² = 0.6² + 1.2² = 1.8.
+        let a = DMatrix::identity(3, 3);
+        let c = DVector::zeros(3);
+        let y = DVector::from_vec(vec![1.0, 2.0, 0.0]);
+        let s = DVector::from_element(3, 1.0);
+        let cone = Cone {
+            ntb: [0, 1, 2],
+            mu: 0.5,
+        };
+        let bounds = [
+            param(0.0, f64::INFINITY),
+            param(f64::NEG_INFINITY, f64::INFINITY),
+            param(f64::NEG_INFINITY, f64::INFINITY),
+        ];
+        let sol = solve(&a, &c, &y, &s, &bounds, &[], Some(&cone));
+        assert!(sol.ok && sol.used_qp, "{sol:?}");
+        assert!((sol.q[0] - 1.6).abs() < 1e-6, "{}", sol.q);
+        assert!((sol.q[1] - 0.8).abs() < 1e-6, "{}", sol.q);
+        assert!(sol.q[2].abs() < 1e-6, "{}", sol.q);
+        assert!((sol.chi2 - 1.8).abs() < 1e-6, "{}", sol.chi2);
+        assert!(cone.excess(&sol.q) <= 1e-9, "{}", cone.excess(&sol.q));
+        // Inside the cone already: the plain least-squares answer.
+        let inside = DVector::from_vec(vec![2.0, 0.5, 0.2]);
+        let sol = solve(&a, &c, &inside, &s, &bounds, &[], Some(&cone));
+        assert!(!sol.used_qp && (sol.q - inside).norm() < 1e-12);
     }
 }

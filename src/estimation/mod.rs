@@ -93,10 +93,11 @@ pub fn reconstruct_with(
                 (profile::Target::Param(p.kind), r.vehicles[i].speed.sigma)
             })
             .collect();
-        if problem
-            .outer
-            .iter()
-            .any(|p| p.kind == problem::ParamKind::Azimuth)
+        if problem.cartesian
+            || problem
+                .outer
+                .iter()
+                .any(|p| p.kind == problem::ParamKind::Azimuth)
         {
             targets.push((profile::Target::Theta, r.azimuth.sigma));
         }

@@ -140,7 +140,7 @@ pub fn run(
             let mut rng = SplitMix64::new(seed ^ (k as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
             rng.next_u64();
             let p = perturbed(problem, &mut rng);
-            let search = outer::refine(&p, settings, point_outer);
+            let search = outer::refine_near(&p, settings, point_outer, point);
             let s = p.state(&search.outer, search.inner.q.as_slice());
             progress();
             Sample {
@@ -165,6 +165,7 @@ pub fn run(
             _ => None,
         };
         match kind {
+            Some(ParamKind::Magnitude) if problem.estimates_magnitude() => true,
             Some(k) => {
                 problem
                     .outer

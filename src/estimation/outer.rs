@@ -17,7 +17,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::evidence::InnerMaps;
 use super::inner::{self, InnerSolution};
-use super::problem::{ConstraintKind, InnerConstraint, ParamKind, Problem};
+use super::problem::{ConstraintKind, InnerConstraint, ParamKind, Problem, State};
 use super::settings::Settings;
 
 /// Effort counters, reported in the JSON `solver` object.
@@ -66,6 +66,8 @@ struct OuterCost<'a> {
     sigma: DVector<f64>,
     /// Whether evidence that is not affine in the inner block is measured.
     nonlinear: bool,
+    /// The friction cone on the Cartesian impulse, where there is one.
+    cone: Option<inner::Cone>,
     /// The last Gauss–Newton solution and its outer parameters: the start
     /// for the next one where the outer parameters moved little.
     last: RefCell<Option<(Vec<f64>, DVector<f64>)>>,
@@ -117,7 +119,15 @@ impl OuterCost<'_> {
         let sol = if self.nonlinear {
             self.gauss_newton(outer, &a, &c, &constraints, false)
         } else {
-            let sol = inner::solve(&a, &c, &self.y, &self.sigma, &p.inner, &constraints);
+            let sol = inner::solve(
+                &a,
+                &c,
+                &self.y,
+                &self.sigma,
+                &p.inner,
+                &constraints,
+                self.cone.as_ref(),
+            );
             self.count(&sol);
             sol
         };
@@ -223,10 +233,13 @@ impl OuterCost<'_> {
         let mut spread = DVector::zeros(k);
         for (j, b) in p.inner.iter().enumerate() {
             let (v, s) = match b.kind {
-                ParamKind::Magnitude => {
+                ParamKind::Magnitude | ParamKind::Impulse(0) => {
                     let v = (reduced * closing).max(1.0);
                     (v, v)
                 }
+                // A central push: no tangential or binormal part, held as
+                // weakly as the normal one.
+                ParamKind::Impulse(_) => (0.0, (reduced * closing).max(1.0)),
                 kind => {
                     let v = nominal.get(kind);
                     let s = if (b.upper - b.lower).is_finite() {
@@ -271,7 +284,15 @@ impl OuterCost<'_> {
                 failure: None,
             },
             None => {
-                let sol = inner::solve(&a_aug, &c_aug, &y_aug, &s_aug, &p.inner, constraints);
+                let sol = inner::solve(
+                    &a_aug,
+                    &c_aug,
+                    &y_aug,
+                    &s_aug,
+                    &p.inner,
+                    constraints,
+                    self.cone.as_ref(),
+                );
                 self.count(&sol);
                 if !sol.ok {
                     return sol;
@@ -305,9 +326,18 @@ impl OuterCost<'_> {
                     name: "no kinetic energy gained".into(),
                     h: e - g.dot(&sol.q),
                     g: -g,
+                    equality: false,
                 });
             }
-            let step = inner::solve(&a_lin, &c_lin, &self.y, &self.sigma, &p.inner, &rows);
+            let step = inner::solve(
+                &a_lin,
+                &c_lin,
+                &self.y,
+                &self.sigma,
+                &p.inner,
+                &rows,
+                self.cone.as_ref(),
+            );
             self.count(&step);
             if !step.ok {
                 break;
@@ -365,7 +395,7 @@ impl OuterCost<'_> {
             sol.failure = Some(inner::Failure::NonFinite);
             return sol;
         }
-        let admissible = inner::feasible(&sol.q, &p.inner, constraints)
+        let admissible = inner::feasible(&sol.q, &p.inner, constraints, self.cone.as_ref())
             && (!energy || balance(&sol.q) >= -tol(&sol.q));
         if !admissible {
             if warm_started {
@@ -481,6 +511,7 @@ impl<'a> OuterCost<'a> {
             y: problem.measured(),
             sigma: problem.sigmas(),
             nonlinear: problem.has_nonlinear_inner(),
+            cone: problem.inner_cone(),
             last: RefCell::new(None),
             evaluations: Cell::new(0),
             qp_solves: Cell::new(0),
@@ -524,8 +555,111 @@ pub fn search(problem: &Problem, settings: &Settings) -> Search {
 }
 
 /// [`search`] with the local method chosen.
+///
+/// In the Cartesian parameterisation the energy balance is bilinear in
+/// (speeds, S) and not concave, so its SQP in the inner block can stall
+/// where a direction the data leave free (a binormal impulse nothing
+/// measures) runs into it. Where the answer holds the energy constraint, or
+/// none is admissible, the angular form of the same problem (direction
+/// outer, where that SQP is over speeds and |S| alone) is searched too and
+/// the better admissible answer kept (`docs/inverse.md`, "Parameterisation").
 pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Search {
+    let found = search_in(problem, settings, method);
+    if !needs_angular(problem, &found) {
+        return found;
+    }
+    let angular = problem.angular();
+    let other = search_in(&angular, settings, method);
+    better(problem, &angular, found, other)
+}
+
+/// Whether a Cartesian answer must be checked in the angular form.
+fn needs_angular(problem: &Problem, found: &Search) -> bool {
+    problem.cartesian && (!found.inner.ok || found.energy_active)
+}
+
+/// The better admissible of a Cartesian answer and an angular one, as an
+/// answer of the Cartesian problem.
+fn better(problem: &Problem, angular: &Problem, cartesian: Search, other: Search) -> Search {
+    let improves = other.inner.ok
+        && (!cartesian.inner.ok || other.inner.chi2 < cartesian.inner.chi2 * (1.0 - 1e-12));
+    if !improves {
+        let mut c = cartesian;
+        c.counters = add(c.counters, other.counters);
+        return c;
+    }
+    let counters = add(cartesian.counters, other.counters);
+    let convert = |outer: &[f64], sol: &InnerSolution| -> (Vec<f64>, InnerSolution) {
+        let state = angular.state(outer, sol.q.as_slice());
+        let (o, q) = problem.values(&state);
+        let active = problem
+            .inner
+            .iter()
+            .map(|p| match p.kind {
+                ParamKind::Impulse(_) => {
+                    let v = state.get(p.kind);
+                    v <= p.lower || v >= p.upper
+                }
+                k => angular
+                    .inner
+                    .iter()
+                    .position(|a| a.kind == k)
+                    .is_some_and(|j| sol.active[j]),
+            })
+            .collect();
+        (
+            o,
+            InnerSolution {
+                q: DVector::from_vec(q),
+                active,
+                ..sol.clone()
+            },
+        )
+    };
+    let (outer, inner) = convert(&other.outer, &other.inner);
+    let outer_active = problem
+        .outer
+        .iter()
+        .map(|p| {
+            angular
+                .outer
+                .iter()
+                .position(|a| a.kind == p.kind)
+                .is_some_and(|j| other.outer_active[j])
+        })
+        .collect();
+    let alternatives = other
+        .alternatives
+        .iter()
+        .map(|(o, sol)| convert(o, sol))
+        .collect();
+    Search {
+        outer,
+        inner,
+        outer_active,
+        alternatives,
+        counters,
+        ..other
+    }
+}
+
+fn add(a: Counters, b: Counters) -> Counters {
+    Counters {
+        evaluations: a.evaluations + b.evaluations,
+        qp_solves: a.qp_solves + b.qp_solves,
+        local_runs: a.local_runs + b.local_runs,
+        iterations: a.iterations + b.iterations,
+    }
+}
+
+/// [`search_with`] in the problem's own parameterisation.
+fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
     let cost = OuterCost::new(problem);
+    // Nothing outer (headings known, the impulse Cartesian): the inner
+    // block alone is the problem, solved exactly.
+    if problem.outer.is_empty() {
+        return finish(&cost, Vec::new(), true, Counters::default());
+    }
     let nominal = cost.to_unit(
         &problem
             .outer
@@ -650,7 +784,49 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
 /// dozen evaluations from a warm start); where it does not settle, the
 /// Nelder–Mead local run and restarts of [`search`].
 pub fn refine(problem: &Problem, settings: &Settings, start: &[f64]) -> Search {
+    refine_with(problem, settings, start, None)
+}
+
+/// [`refine`] with the known optimum `near` (a full state): where the
+/// angular form must be searched too, its impulse direction is the start.
+pub fn refine_near(problem: &Problem, settings: &Settings, start: &[f64], near: &State) -> Search {
+    refine_with(problem, settings, start, Some(near))
+}
+
+fn refine_with(
+    problem: &Problem,
+    settings: &Settings,
+    start: &[f64],
+    near: Option<&State>,
+) -> Search {
+    let found = refine_in(problem, settings, start);
+    if !needs_angular(problem, &found) {
+        return found;
+    }
+    // The angular start: the known optimum's impulse direction, else the
+    // Cartesian attempt's.
+    let angular = problem.angular();
+    let state = match near {
+        Some(s) => {
+            let mut s = *s;
+            for (p, v) in problem.outer.iter().zip(start) {
+                s.set(p.kind, *v);
+            }
+            s
+        }
+        None => problem.state(&found.outer, found.inner.q.as_slice()),
+    };
+    let (from, _) = angular.values(&state);
+    let other = refine_in(&angular, settings, &from);
+    better(problem, &angular, found, other)
+}
+
+/// [`refine`] in the problem's own parameterisation.
+fn refine_in(problem: &Problem, settings: &Settings, start: &[f64]) -> Search {
     let cost = OuterCost::new(problem);
+    if problem.outer.is_empty() {
+        return finish(&cost, Vec::new(), true, Counters::default());
+    }
     let u = cost.to_unit(start);
     let mut counters = Counters::default();
     if let Some(u) = levenberg_marquardt(&cost, &u, settings.lm_iterations, &mut counters) {

@@ -33,6 +33,10 @@ pub enum ParamKind {
     Elevation,
     /// Impulse magnitude |S| (N·s).
     Magnitude,
+    /// Component a (0 = n, 1 = t, 2 = b) of the impulse on vehicle 2 (N·s):
+    /// the inner unknowns of the Cartesian parameterisation
+    /// (`docs/inverse.md`, "Parameterisation").
+    Impulse(usize),
     /// Mass of vehicle i (kg), an uncertain input.
     Mass(usize),
     /// Principal inertia of vehicle i about body axis a (kg·m²), an uncertain input.
@@ -54,7 +58,7 @@ impl ParamKind {
             ParamKind::Heading(_) | ParamKind::Azimuth | ParamKind::Elevation => {
                 (180.0 / std::f64::consts::PI, "deg")
             }
-            ParamKind::Magnitude => (1.0, "N·s"),
+            ParamKind::Magnitude | ParamKind::Impulse(_) => (1.0, "N·s"),
             ParamKind::Mass(_) => (1.0, "kg"),
             ParamKind::Inertia(..) => (1.0, "kg·m²"),
             ParamKind::Contact(..) => (1.0, "m"),
@@ -108,6 +112,7 @@ impl State {
             ParamKind::Azimuth => self.azimuth,
             ParamKind::Elevation => self.elevation,
             ParamKind::Magnitude => self.magnitude,
+            ParamKind::Impulse(a) => self.impulse().ntb[a],
             ParamKind::Mass(i) => self.bodies[i].mass,
             ParamKind::Inertia(i, a) => self.bodies[i].inertia[a],
             ParamKind::Contact(i, a) => self.bodies[i].contact.map_or(f64::NAN, |c| c[a]),
@@ -124,6 +129,13 @@ impl State {
             ParamKind::Azimuth => self.azimuth = v,
             ParamKind::Elevation => self.elevation = v,
             ParamKind::Magnitude => self.magnitude = v,
+            ParamKind::Impulse(a) => {
+                // The state keeps the impulse as |S|, φ, ψ; a component is set
+                // through the Cartesian vector, which round-trips to 1 ulp of |S|.
+                let mut ntb = self.impulse().ntb;
+                ntb[a] = v;
+                self.set_impulse(ntb);
+            }
             ParamKind::Mass(i) => self.bodies[i].mass = v,
             ParamKind::Inertia(i, a) => self.bodies[i].inertia[a] = v,
             ParamKind::Contact(i, a) => {
@@ -143,6 +155,19 @@ impl State {
     /// The impulse on vehicle 2.
     pub fn impulse(&self) -> Impulse {
         Impulse::from_angles(self.magnitude, self.azimuth, self.elevation)
+    }
+
+    /// Sets the impulse on vehicle 2 from its n, t, b components (N·s);
+    /// a zero impulse keeps φ = ψ = 0.
+    pub fn set_impulse(&mut self, ntb: nalgebra::Vector3<f64>) {
+        self.magnitude = ntb.norm();
+        if self.magnitude > 0.0 {
+            self.azimuth = ntb.y.atan2(ntb.x);
+            self.elevation = ntb.z.atan2(ntb.x.hypot(ntb.y));
+        } else {
+            self.azimuth = 0.0;
+            self.elevation = 0.0;
+        }
     }
 }
 
@@ -274,7 +299,8 @@ pub struct Unused {
     pub reason: String,
 }
 
-/// A linear inequality on the inner block, `g·q ≤ h`, for fixed outer parameters.
+/// A linear row on the inner block, `g·q ≤ h` (or `g·q = h`), for fixed
+/// outer parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InnerConstraint {
     /// What it says ("restitution ≥ 0").
@@ -283,6 +309,8 @@ pub struct InnerConstraint {
     pub g: DVector<f64>,
     /// Right-hand side `h`.
     pub h: f64,
+    /// Whether the row holds with equality (a restitution given as a number).
+    pub equality: bool,
 }
 
 /// Which physical constraint an inner inequality row stands for.
@@ -321,6 +349,11 @@ pub struct Problem {
     pub restitution_bounds: Option<(f64, f64)>,
     /// Coulomb friction between the vehicles: √(S_t² + S_b²) ≤ μ S_n.
     pub friction: Option<f64>,
+    /// Whether the impulse is unknown in Cartesian components
+    /// ([`ParamKind::Impulse`], inner) rather than as |S| (inner) with the
+    /// direction φ, ψ (outer): `rigid3d` and the separate-ratio variant
+    /// with |S| not given exactly (`docs/inverse.md`, "Parameterisation").
+    pub cartesian: bool,
     /// Remarks from the assembly, for the reader.
     pub notes: Vec<String>,
     /// Inputs known within a uniform range: held at the midpoint in the fit,
@@ -357,6 +390,43 @@ pub struct NormalInput {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// The impulse direction as outer unknowns: azimuth φ and, where the model
+/// has one, elevation ψ, each in [−90°, 90°] (S_n ≥ 0).
+fn angle_params(model: Model) -> Vec<Param> {
+    let angle = |kind| Param {
+        kind,
+        lower: -FRAC_PI_2,
+        upper: FRAC_PI_2,
+        scan: true,
+    };
+    let mut v = vec![angle(ParamKind::Azimuth)];
+    if model.has_elevation() {
+        v.push(angle(ParamKind::Elevation));
+    }
+    v
+}
+
+/// |S| as an inner unknown, |S| ≥ 0.
+fn magnitude_param() -> Param {
+    Param {
+        kind: ParamKind::Magnitude,
+        lower: 0.0,
+        upper: f64::INFINITY,
+        scan: true,
+    }
+}
+
+/// The impulse on vehicle 2 in n, t, b as inner unknowns: S_n ≥ 0 is the
+/// bound of the first (the vehicles push, never pull).
+fn impulse_params() -> [Param; 3] {
+    [0, 1, 2].map(|a| Param {
+        kind: ParamKind::Impulse(a),
+        lower: if a == 0 { 0.0 } else { f64::NEG_INFINITY },
+        upper: f64::INFINITY,
+        scan: true,
+    })
+}
+
 /// Horizontal speed of a ground-frame velocity (m/s).
 fn horizontal_speed(v: &nalgebra::Vector3<f64>) -> f64 {
     v.x.hypot(v.y)
@@ -391,8 +461,25 @@ fn energy_balance(o: &Outcome) -> f64 {
 const ROT_AXES: [&str; 3] = ["roll rate", "pitch rate", "yaw rate"];
 
 impl Problem {
-    /// Assembles the inverse problem of `case`.
+    /// Assembles the inverse problem of `case`, in the parameterisation
+    /// that suits it (`docs/inverse.md`, "Parameterisation").
     pub fn from_case(case: &Case) -> Result<Self, CaseError> {
+        let problem = Self::assemble(case)?;
+        // Scene evidence that is not convex in the impulse (run-out,
+        // rotation, departure, crush energy, a measured restitution) stays
+        // with the direction outer, where the global grid covers its
+        // branches; in the inner block Gauss–Newton would find only the
+        // local minimum nearest its start.
+        let scene = problem
+            .measurements
+            .iter()
+            .any(|m| !m.observable.is_affine());
+        Ok(if scene { problem.angular() } else { problem })
+    }
+
+    /// The problem with the impulse Cartesian wherever the model is linear
+    /// in it, whatever the measurements.
+    pub(crate) fn assemble(case: &Case) -> Result<Self, CaseError> {
         let model = Model::of(case.model, case.impact.ratio);
         let mut notes = Vec::new();
         if case.impact.ratio.is_some() && model == Model::Rigid3d {
@@ -434,19 +521,13 @@ impl Problem {
                 }
             }
         }
-        outer.push(Param {
-            kind: ParamKind::Azimuth,
-            lower: -FRAC_PI_2,
-            upper: FRAC_PI_2,
-            scan: true,
-        });
-        if model.has_elevation() {
-            outer.push(Param {
-                kind: ParamKind::Elevation,
-                lower: -FRAC_PI_2,
-                upper: FRAC_PI_2,
-                scan: true,
-            });
+        // Linear in the impulse components (rigid3d, the separate-ratio
+        // variant) unless |S| is given exactly, which is a sphere, not a
+        // convex set: then |S| is fixed and the direction searched.
+        let cartesian = model.has_elevation()
+            && !matches!(case.impact.impulse, Some(ImpulseMagnitude::Known(_)));
+        if !cartesian {
+            outer.extend(angle_params(model));
         }
         for (i, v) in case.vehicles.iter().enumerate() {
             match v.speed {
@@ -477,12 +558,11 @@ impl Problem {
                 ));
             }
             (other, _) => {
-                inner.push(Param {
-                    kind: ParamKind::Magnitude,
-                    lower: 0.0,
-                    upper: f64::INFINITY,
-                    scan: true,
-                });
+                if cartesian {
+                    inner.extend(impulse_params());
+                } else {
+                    inner.push(magnitude_param());
+                }
                 if let Some(ImpulseMagnitude::Measured(m)) = other {
                     measurements.push(Measurement {
                         observable: Observable::ImpulseMagnitude,
@@ -794,7 +874,7 @@ impl Problem {
             "priors.theta_b",
         ));
         if let Some(m) = case.priors.impulse {
-            if inner.iter().any(|p| p.kind == ParamKind::Magnitude) {
+            if cartesian || inner.iter().any(|p| p.kind == ParamKind::Magnitude) {
                 measurements.extend(prior(
                     Some(m),
                     Observable::ImpulseMagnitude,
@@ -842,10 +922,68 @@ impl Problem {
             unused,
             restitution_bounds,
             friction: case.impact.friction,
+            cartesian,
             notes,
             uniform,
             normal_inputs,
         })
+    }
+
+    /// Whether the prediction of `o` is affine in the inner block for fixed
+    /// outer parameters ([`Observable::is_affine`]); in the Cartesian
+    /// parameterisation |S| = ‖S‖ and the ratios θ, θ_b are not.
+    pub fn is_affine(&self, o: Observable) -> bool {
+        o.is_affine()
+            && !(self.cartesian
+                && matches!(
+                    o,
+                    Observable::ImpulseMagnitude | Observable::Theta | Observable::ThetaB
+                ))
+    }
+
+    /// Whether |S| is estimated (an inner unknown, or ‖S‖ of the Cartesian one).
+    pub fn estimates_magnitude(&self) -> bool {
+        self.cartesian || self.inner.iter().any(|p| p.kind == ParamKind::Magnitude)
+    }
+
+    /// The same problem with the impulse direction as outer unknowns φ, ψ
+    /// and |S| inner, as in the angular parameterisation; itself where it
+    /// is already so. For profiles of the direction (θ = cot φ), which hold
+    /// an angle.
+    pub fn angular(&self) -> Problem {
+        if !self.cartesian {
+            return self.clone();
+        }
+        let mut p = self.clone();
+        p.cartesian = false;
+        match p
+            .inner
+            .iter()
+            .position(|q| matches!(q.kind, ParamKind::Impulse(_)))
+        {
+            Some(at) => {
+                p.inner.retain(|q| !matches!(q.kind, ParamKind::Impulse(_)));
+                p.inner.insert(at, magnitude_param());
+            }
+            None => p.inner.push(magnitude_param()),
+        }
+        let at = p
+            .outer
+            .iter()
+            .position(|q| !matches!(q.kind, ParamKind::Heading(_)))
+            .unwrap_or(p.outer.len());
+        for (j, a) in angle_params(self.model).into_iter().enumerate() {
+            p.outer.insert(at + j, a);
+        }
+        p
+    }
+
+    /// The outer and inner values of state `s` for this problem's unknowns.
+    pub fn values(&self, s: &State) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.outer.iter().map(|q| s.get(q.kind)).collect(),
+            self.inner.iter().map(|q| s.get(q.kind)).collect(),
+        )
     }
 
     /// The unknown of kind `kind` with its bounds, where it is one.
@@ -1050,7 +1188,7 @@ impl Problem {
             a.set_column(j, &col);
         }
         for (r, m) in self.measurements.iter().enumerate() {
-            if !m.observable.is_affine() {
+            if !self.is_affine(m.observable) {
                 a.row_mut(r).fill(0.0);
                 c[r] = m.value;
             }
@@ -1068,31 +1206,54 @@ impl Problem {
 
     /// Whether any measurement needs the Gauss–Newton linearisation of the inner block.
     pub fn has_nonlinear_inner(&self) -> bool {
-        self.measurements.iter().any(|m| !m.observable.is_affine())
+        self.measurements
+            .iter()
+            .any(|m| !self.is_affine(m.observable))
     }
 
     /// The restitution constraints as inner rows `g·q ≤ h` (`docs/inverse.md`):
-    /// `w ≤ 0`, `w' + e_min w ≥ 0`, `w' + e_max w ≤ 0`.
+    /// `w ≤ 0`, `w' + e_min w ≥ 0`, `w' + e_max w ≤ 0`; for a restitution
+    /// given as a number, `w ≤ 0` and the equality `w' + e w = 0`.
     pub fn inner_constraints(&self, outer: &[f64]) -> Vec<(ConstraintKind, InnerConstraint)> {
         let Some((emin, emax)) = self.restitution_bounds else {
             return vec![];
         };
         let [(gw, cw), (gwa, cwa)] = self.closing_affine(outer);
+        let approach = (
+            ConstraintKind::Approach,
+            InnerConstraint {
+                name: "contact points approach (w ≤ 0)".into(),
+                g: gw.clone(),
+                h: -cw,
+                equality: false,
+            },
+        );
+        if emin == emax {
+            // A restitution given as a number: one equality row
+            // `w' + e w = 0`, not two opposed inequalities (an empty
+            // interior, which an interior-point solver cannot enter).
+            return vec![
+                approach,
+                (
+                    ConstraintKind::RestitutionMin(emin),
+                    InnerConstraint {
+                        name: format!("restitution = {emin}"),
+                        g: &gwa + &gw * emin,
+                        h: -(cwa + emin * cw),
+                        equality: true,
+                    },
+                ),
+            ];
+        }
         vec![
-            (
-                ConstraintKind::Approach,
-                InnerConstraint {
-                    name: "contact points approach (w ≤ 0)".into(),
-                    g: gw.clone(),
-                    h: -cw,
-                },
-            ),
+            approach,
             (
                 ConstraintKind::RestitutionMin(emin),
                 InnerConstraint {
                     name: format!("restitution ≥ {emin}"),
                     g: -(&gwa + &gw * emin),
                     h: cwa + emin * cw,
+                    equality: false,
                 },
             ),
             (
@@ -1101,6 +1262,7 @@ impl Problem {
                     name: format!("restitution ≤ {emax}"),
                     g: &gwa + &gw * emax,
                     h: -(cwa + emax * cw),
+                    equality: false,
                 },
             ),
         ]
@@ -1114,6 +1276,26 @@ impl Problem {
             ConstraintKind::Approach => w,
             ConstraintKind::RestitutionMin(e) | ConstraintKind::RestitutionMax(e) => wa + e * w,
         }
+    }
+
+    /// The friction cone as a constraint of the inner block: in the
+    /// Cartesian parameterisation, where a friction coefficient is given.
+    /// (In the angular one the outer search keeps the direction inside it,
+    /// [`Problem::project_friction`].)
+    pub fn inner_cone(&self) -> Option<super::inner::Cone> {
+        let mu = self.friction?;
+        if !self.cartesian {
+            return None;
+        }
+        let at = |a: usize| {
+            self.inner
+                .iter()
+                .position(|q| q.kind == ParamKind::Impulse(a))
+        };
+        Some(super::inner::Cone {
+            ntb: [at(0)?, at(1)?, at(2)?],
+            mu,
+        })
     }
 
     /// Friction cone value `√(S_t² + S_b²) − μ S_n` on vehicle 2's impulse,
@@ -1132,6 +1314,10 @@ impl Problem {
         let Some(mu) = self.friction else {
             return 0.0;
         };
+        if self.cartesian {
+            // The inner block's cone constraint keeps it inside.
+            return 0.0;
+        }
         let (phi, psi) = (s.azimuth, s.elevation);
         match self.model {
             Model::NtbSame => {
@@ -1166,6 +1352,7 @@ impl Problem {
             ParamKind::Azimuth => "impulse azimuth φ".into(),
             ParamKind::Elevation => "impulse elevation ψ".into(),
             ParamKind::Magnitude => "impulse magnitude |S|".into(),
+            ParamKind::Impulse(a) => format!("impulse S_{} on vehicle 2", ["n", "t", "b"][a]),
             ParamKind::Mass(i) => format!("mass {} ({})", i + 1, self.labels[i]),
             ParamKind::Inertia(i, a) => format!(
                 "{} inertia {} ({})",

@@ -9,7 +9,7 @@ use argmin::solver::brent::BrentRoot;
 
 use super::audit;
 use super::outer::{self, Search};
-use super::problem::{ParamKind, Problem};
+use super::problem::{ParamKind, Problem, State};
 use super::settings::Settings;
 
 /// Δχ² of a 95 % interval for one parameter: the 0.95 quantile of χ²₁.
@@ -47,6 +47,8 @@ struct Held<'a> {
     kind: ParamKind,
     settings: &'a Settings,
     start: Vec<f64>,
+    /// The optimum, a full state (the start of an angular refit).
+    point: State,
     chi2_min: f64,
 }
 
@@ -66,7 +68,9 @@ impl Held<'_> {
                 self.start[j]
             })
             .collect();
-        let s = outer::refine(&p, self.settings, &start);
+        let mut near = self.point;
+        near.set(self.kind, value);
+        let s = outer::refine_near(&p, self.settings, &start, &near);
         let admissible = s.inner.ok
             && audit::check(
                 &p,
@@ -103,6 +107,17 @@ pub fn profile(
     sigma: Option<f64>,
     settings: &Settings,
 ) -> Option<Profile> {
+    if target == Target::Theta && problem.cartesian {
+        // θ = cot φ holds an angle: profile it in the angular
+        // parameterisation of the same problem, from the same optimum.
+        let angular = problem.angular();
+        let state = problem.state(&point.outer, point.inner.q.as_slice());
+        let (outer, inner) = angular.values(&state);
+        let mut at = point.clone();
+        at.outer = outer;
+        at.inner.q = nalgebra::DVector::from_vec(inner);
+        return profile(&angular, &at, target, sigma, settings);
+    }
     let kind = match target {
         Target::Param(k) => k,
         Target::Theta => ParamKind::Azimuth,
@@ -120,6 +135,7 @@ pub fn profile(
         kind,
         settings,
         start: point.outer.clone(),
+        point: state,
         chi2_min: point.inner.chi2,
     };
     let step = sigma
@@ -167,6 +183,7 @@ pub fn profile(
                         kind,
                         settings,
                         start: point.outer.clone(),
+                        point: state,
                         chi2_min: point.inner.chi2,
                     },
                     BrentRoot::new(a, b, 1e-6 * step.max(1e-12)),

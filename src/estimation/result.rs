@@ -604,8 +604,19 @@ pub fn assemble(
         // Limited by a bound: the ± on the constraint surface would be
         // contradicted by the profile, so none is given; nor where a second
         // solution fits as well.
+        // The impulse's |S|, φ, ψ are functions of the Cartesian unknowns.
+        let of_cartesian = problem.cartesian
+            && matches!(
+                k,
+                ParamKind::Magnitude | ParamKind::Azimuth | ParamKind::Elevation
+            )
+            && problem.estimates_magnitude();
         let sigma = if (bound_limited.is_some() || ambiguous.is_some()) && interest.contains(&k) {
             None
+        } else if of_cartesian {
+            with_uniform(lin.sigma_of(&state, |s: &State| s.get(k)), &|s: &State| {
+                s.get(k)
+            })
         } else {
             with_uniform(lin.sigma_param(k), &|s: &State| s.get(k))
         };
@@ -621,7 +632,7 @@ pub fn assemble(
         Estimate {
             value: state.get(k),
             sigma,
-            estimated: estimated(k),
+            estimated: estimated(k) || of_cartesian,
             at_bound: at_bound.contains(&k),
             intervals,
         }
@@ -693,7 +704,7 @@ pub fn assemble(
     let pins = if lin.null_direction.is_some() {
         let mag = state.magnitude.abs().max(1.0);
         let mut candidates: Vec<(String, StateFn<'_>, f64)> = Vec::new();
-        if problem.inner.iter().any(|p| p.kind == ParamKind::Magnitude)
+        if problem.estimates_magnitude()
             && !problem
                 .measurements
                 .iter()
@@ -861,6 +872,10 @@ pub fn assemble(
             names.push(problem.param_name(k));
             fns.push(Box::new(move |s: &State| s.get(k)));
         }
+    }
+    if problem.cartesian && problem.estimates_magnitude() {
+        names.push(problem.param_name(ParamKind::Magnitude));
+        fns.push(Box::new(|s: &State| s.magnitude));
     }
     names.push("θ".into());
     fns.push(Box::new(theta_fn));

@@ -263,6 +263,9 @@ pub fn theta_profile(
     settings: &Settings,
     ps: &ProfileSettings,
 ) -> Profile {
+    // The profile holds φ: the direction must be an unknown of its own.
+    let angular = problem.angular();
+    let problem = &angular;
     let chi2_min = r.chi2;
     let theta_hat = r.theta.value;
     let sigma_theta = r.theta.sigma.filter(|s| s.is_finite() && *s > 0.0);
