@@ -78,7 +78,7 @@ pub fn svg(
     Ok(format!(
         "<svg class=\"{class}\" role=\"img\" {}><title>{}</title>{}",
         &rest[..end],
-        super::html::escape(title),
+        super::markup::escape(title),
         &rest[end + 1..]
     ))
 }

@@ -46,21 +46,8 @@ pub struct ReportInput<'a> {
     pub command: &'a str,
 }
 
-/// HTML-escapes text for element content and attribute values.
-pub fn escape(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&#39;"),
-            c => o.push(c),
-        }
-    }
-    o
-}
+/// HTML-escaping, re-exported from [`super::markup`] for callers of `html::escape`.
+pub use super::markup::escape;
 
 const CSS: &str = r#"
 :root { --ink: #202020; --muted: #555; --rule: #c4c4c4; --v1: #1f5fa8; --v2: #c86a10; --warn: #c0392b; --ok: #2e7d32; }

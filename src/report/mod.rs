@@ -12,6 +12,8 @@ pub mod figure;
 pub mod html;
 /// JSON documents.
 pub mod json;
+/// Markup helpers the HTML report and its figures share.
+pub mod markup;
 /// The χ² profile over θ.
 pub mod profile;
 /// The plan-view sketch at impact.
