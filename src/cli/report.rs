@@ -120,7 +120,7 @@ pub fn run(args: ReportArgs) -> ExitCode {
         progress: Some(&tick),
         ..Options::default()
     };
-    let analysis = match analysis::analyse(&case, &text, &options) {
+    let analysis = match analysis::analyse(&case, &options) {
         Ok(a) => a,
         Err(e) => return fail(&e.to_string()),
     };

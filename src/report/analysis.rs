@@ -3,7 +3,6 @@
 //! the sketch), the χ² profile over θ, and the protocol checks where the case
 //! is a protocol.
 
-use crate::case::raw::RawCase;
 use crate::case::{Case, CaseError};
 use crate::estimation::model::Outcome;
 use crate::estimation::outer::{self, Search};
@@ -71,13 +70,8 @@ fn outlines(case: &Case) -> validate::Options {
     o
 }
 
-/// Reconstructs `case` (whose file text is `source_text`) and computes what
-/// its report shows.
-pub fn analyse(
-    case: &Case,
-    source_text: &str,
-    options: &Options<'_>,
-) -> Result<Analysis, CaseError> {
+/// Reconstructs `case` and computes what its report shows.
+pub fn analyse(case: &Case, options: &Options<'_>) -> Result<Analysis, CaseError> {
     let u = Uncertainty {
         profiles: true,
         monte_carlo: options.monte_carlo,
@@ -88,12 +82,7 @@ pub fn analyse(
     let problem = Problem::from_case(case)?;
     let search = outer::search(&problem, settings);
     let profile = profile::theta_profile(&problem, &result, settings, &options.profile);
-    // `[protocol] restitution` is recorded in the file, not kept in a Case.
-    let simulator_restitution = toml::from_str::<RawCase>(source_text)
-        .ok()
-        .and_then(|r| r.protocol)
-        .and_then(|p| p.restitution);
-    let protocol = protocol::from_case(case, simulator_restitution)
+    let protocol = protocol::from_case(case, case.protocol.restitution)
         .map(|run| validate::validate(&run, &outlines(case)))
         .map_err(|e| e.to_string());
     Ok(Analysis {
