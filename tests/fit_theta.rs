@@ -602,6 +602,38 @@ fn a_bad_row_stops_the_run_unless_skipped() {
     assert_eq!(v["runs"][1]["source"], format!("{p}:6"));
 }
 
+/// An implausible but accepted value (`Case::warnings`) is a warning on
+/// stderr, as `reconstruct` prints it, and the run is still fitted.
+#[test]
+fn case_warnings_are_printed() {
+    let d = dir("case-warnings");
+    let seed = std::fs::read_to_string(root().join("cases/seed-table1.toml")).unwrap();
+    assert!(seed.contains("road_friction = 0.8"));
+    let path = d.join("ice.toml");
+    std::fs::write(
+        &path,
+        seed.replace("road_friction = 0.8", "road_friction = 0.02"),
+    )
+    .unwrap();
+    let p = path.to_str().unwrap();
+    let out = precrash(&["fit-theta", p, "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("precrash: warning: ")
+                && l.contains("key `protocol.road_friction`")),
+        "{err}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pooled"]["runs"], 1);
+    // The shipped case has nothing unusual.
+    let out = precrash(&["fit-theta", "cases/seed-table1.toml", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("warning"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn command_line_mistakes_exit_2() {
     let d = dir("mistakes");

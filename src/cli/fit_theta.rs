@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use precrash::case;
 use precrash::protocol::batch::{self, BatchError, CASE_GROUPS, Event, Options};
 use precrash::protocol::csv::CsvRuns;
 use precrash::protocol::output;
@@ -228,6 +229,28 @@ pub fn run(args: FitThetaArgs) -> ExitCode {
     }
 }
 
+/// The warnings of case files (unusual values, [`case::Case::warnings`]), in
+/// the order of `paths`, for printing as `reconstruct` prints them. The
+/// batch reads the files again to fit them and reports the ones it cannot
+/// read; as it stops at the first of those unless `--skip-bad`, so do the
+/// warnings.
+fn case_warnings(paths: &[PathBuf], skip_bad: bool) -> Vec<String> {
+    use rayon::prelude::*;
+    let read: Vec<Option<Vec<String>>> = paths
+        .par_iter()
+        .map(|p| case::read(p).ok().map(|c| c.warnings))
+        .collect();
+    let mut warnings = Vec::new();
+    for r in read {
+        match r {
+            Some(w) => warnings.extend(w),
+            None if skip_bad => {}
+            None => break,
+        }
+    }
+    warnings
+}
+
 /// Fits every input, writing as it goes; returns the number of runs pooled.
 fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
     let bar = (!c.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -280,7 +303,14 @@ fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
             Ok(())
         };
         let r = match input {
-            Input::Cases(paths) => batch::fit_cases(paths, &c.options, &mut pools, &mut emit),
+            Input::Cases(paths) => {
+                let warnings = case_warnings(paths, c.options.skip_bad);
+                match &bar {
+                    Some(b) => b.suspend(|| super::warn(&warnings)),
+                    None => super::warn(&warnings),
+                }
+                batch::fit_cases(paths, &c.options, &mut pools, &mut emit)
+            }
             Input::Csv(path) => match CsvRuns::open(path) {
                 Ok(mut csv) => {
                     if !c.quiet && !csv.header().labels().is_empty() {
