@@ -1,4 +1,4 @@
-//! Every CSV precrash writes goes through [`CsvOut`] (the `csv` crate):
+//! Every CSV precrash writes goes through [`CsvOut`](crate::report::csv::CsvOut) (the `csv` crate):
 //! RFC 4180 quoting where a field needs it (a comma, a quote, a line break,
 //! or a leading `#`, which the readers take for a comment line), `\n` line
 //! ends, numbers in Rust's shortest round-trip form and an empty field where

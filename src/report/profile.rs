@@ -2,7 +2,8 @@
 //!
 //! For each θ on a grid the impulse azimuth is fixed at φ = atan(1/θ)
 //! (θ = cot φ, `docs/conventions.md`) and every other unknown is refitted by
-//! the library's own search ([`outer::search`], [`result::assemble`]), so
+//! the library's own search ([`outer::search`](crate::estimation::outer::search),
+//! [`result::assemble`](crate::estimation::result::assemble)), so
 //! the profile value is `χ²_p(θ) = min χ²` over the rest. By Wilks' theorem
 //! `Δχ² = χ²_p(θ) − χ²_min` is distributed as χ² with one degree of freedom
 //! at the true θ, so `{θ : Δχ² ≤ 1}` is a 68.27 % and `{θ : Δχ² ≤ 3.84}` a
