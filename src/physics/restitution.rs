@@ -11,18 +11,9 @@ use super::impulse::Impulse;
 use super::rigid3d;
 use super::vehicle::{Motion, RigidBody};
 
-/// Normal relative velocity at O, `w = (u_2 − u_1)·n` (m/s); negative while
-/// the vehicles approach. `None` unless both contact points and angular
-/// velocities are known.
-pub fn closing_normal_velocity(
-    bodies: &[RigidBody; 2],
-    motions: &[Motion; 2],
-    frame: &CollisionFrame,
-) -> Option<f64> {
-    let u1 = motions[0].point_velocity(&bodies[0].contact?)?;
-    let u2 = motions[1].point_velocity(&bodies[1].contact?)?;
-    Some((u2 - u1).dot(&frame.n()))
-}
+/// Kinematics of two bodies at O; it lives in `vehicle` so that `rigid3d` can
+/// use it without depending on this module (which applies `rigid3d`).
+pub use super::vehicle::closing_normal_velocity;
 
 /// Why an impact law gives no impulse.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -10,8 +10,7 @@ use nalgebra::Vector3;
 use super::energy;
 use super::frame::{self, CollisionFrame};
 use super::impulse::Impulse;
-use super::restitution;
-use super::vehicle::{Motion, RigidBody};
+use super::vehicle::{Motion, RigidBody, closing_normal_velocity};
 use crate::units;
 
 /// The sign with which vehicle `i` (0 or 1) receives the impulse S.
@@ -115,9 +114,8 @@ impl Collision {
     /// Newton's kinematic restitution at O, `e = −w'/w`, where both contact
     /// points are known (`docs/conventions.md`, "Restitution at O").
     pub fn restitution(&self) -> Option<f64> {
-        let w = restitution::closing_normal_velocity(&self.bodies, &self.before, &self.frame)?;
-        let w_after =
-            restitution::closing_normal_velocity(&self.bodies, &self.after(), &self.frame)?;
+        let w = closing_normal_velocity(&self.bodies, &self.before, &self.frame)?;
+        let w_after = closing_normal_velocity(&self.bodies, &self.after(), &self.frame)?;
         Some(-w_after / w)
     }
 }

@@ -1,8 +1,9 @@
-//! A vehicle as a rigid body, and its motion at the instant of impact.
+//! A vehicle as a rigid body, its motion at the instant of impact, and the
+//! normal relative velocity of two bodies at their contact point O.
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::frame;
+use super::frame::{self, CollisionFrame};
 
 /// Mass properties of a vehicle and, where known, its contact point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,4 +57,17 @@ impl Motion {
         let w = frame::to_ground(self.heading, &self.angular_velocity?);
         Some(self.velocity + w.cross(&frame::to_ground(self.heading, r)))
     }
+}
+
+/// Normal relative velocity at O, `w = (u_2 − u_1)·n` (m/s); negative while
+/// the vehicles approach. `None` unless both contact points and angular
+/// velocities are known.
+pub fn closing_normal_velocity(
+    bodies: &[RigidBody; 2],
+    motions: &[Motion; 2],
+    frame: &CollisionFrame,
+) -> Option<f64> {
+    let u1 = motions[0].point_velocity(&bodies[0].contact?)?;
+    let u2 = motions[1].point_velocity(&bodies[1].contact?)?;
+    Some((u2 - u1).dot(&frame.n()))
 }
