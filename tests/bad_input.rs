@@ -328,6 +328,43 @@ fn unclosed_array() {
 }
 
 #[test]
+fn unterminated_string_names_the_line_and_column() {
+    let text = edit(&[("model = \"rigid3d\"", "model = \"rigid3d")]);
+    assert_eq!(
+        text.lines().nth(9),
+        Some("model = \"rigid3d"),
+        "the edit is on line 10"
+    );
+    rejected_by(
+        "reconstruct",
+        "unterminated-string",
+        &text,
+        "10 | model = \"rigid3d",
+        &["TOML parse error at line 10, column 17"],
+    );
+}
+
+#[test]
+fn syntax_error_without_a_span_is_located() {
+    // toml reports its limit on the parts of a dotted key (80) without a
+    // span (a longer key meets another, located limit first);
+    // the line is still named (the key's first character as the column).
+    let key = vec!["a"; 81].join(".");
+    let text = edit(&[(
+        "model = \"rigid3d\"\n",
+        &format!("model = \"rigid3d\"\n{key} = 1\n"),
+    )]);
+    let stderr = rejected_by(
+        "validate",
+        "dotted-key-limit",
+        &text,
+        "TOML parse error at line 11, column 1",
+        &["11 | a.a.a."],
+    );
+    assert!(!stderr.contains("position not known"), "{stderr}");
+}
+
+#[test]
 fn duplicate_key() {
     let text = edit(&[("mass = 2895.0", "mass = 2895.0\nmass = 2900.0")]);
     rejected_by(

@@ -65,13 +65,16 @@ pub(crate) fn deserialize(text: &str, file: &Path) -> Result<RawCase, CaseError>
 /// A syntax error: toml's description with the line, the source line cut
 /// around the column, and a caret.
 fn syntax(text: &str, file: &Path, e: &toml::de::Error) -> CaseError {
-    let Some(span) = e.span() else {
+    let Some(start) = e.span().map(|s| s.start).or_else(|| unspanned_start(text)) else {
         return CaseError::Syntax {
             file: file.to_path_buf(),
-            message: format!("TOML parse error: {}", clip(e.message(), 4 * MAX_SHOWN)),
+            message: format!(
+                "TOML parse error (position not known): {}",
+                clip(e.message(), 4 * MAX_SHOWN)
+            ),
         };
     };
-    let at = location(text, span.start);
+    let at = location(text, start);
     let line = text.split('\n').nth(at.line - 1).unwrap_or_default();
     let chars: Vec<char> = line.trim_end_matches('\r').chars().collect();
     // A window of the line that keeps the caret in view.
@@ -98,6 +101,35 @@ fn syntax(text: &str, file: &Path, e: &toml::de::Error) -> CaseError {
             clip(e.message(), 4 * MAX_SHOWN),
         ),
     }
+}
+
+/// Where a TOML error that comes without a span starts (toml gives none for
+/// its limit on the parts of a dotted key): the first non-blank character of
+/// the first line `l` such that the text up to the end of `l` fails with an
+/// error without a span. The reader stops at its first error, so a prefix
+/// fails so exactly when it holds the offending line: found by bisection.
+fn unspanned_start(text: &str) -> Option<usize> {
+    let fails = |end: usize| matches!(DeTable::parse(&text[..end]), Err(e) if e.span().is_none());
+    let ends: Vec<usize> = text
+        .match_indices('\n')
+        .map(|(i, _)| i + 1)
+        .chain([text.len()])
+        .collect();
+    if !fails(text.len()) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0, ends.len() - 1);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if fails(ends[mid]) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    let line_start = if lo == 0 { 0 } else { ends[lo - 1] };
+    let line = &text[line_start..ends[lo]];
+    Some(line_start + line.len() - line.trim_start_matches([' ', '\t']).len())
 }
 
 /// One step of a key path.
