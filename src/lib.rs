@@ -23,3 +23,4 @@ pub mod protocol;
 pub mod report;
 pub mod rng;
 pub mod units;
+pub mod value;

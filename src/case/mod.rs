@@ -23,7 +23,7 @@ pub use error::{CaseError, Location};
 pub use parse::{from_str, read, read_text};
 
 use crate::physics::RigidBody;
-use crate::physics::runout::Uncertain;
+pub use crate::value::Measured;
 
 /// The collision model a case asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -179,15 +179,6 @@ pub struct Priors {
     pub impulse: Option<Measured>,
 }
 
-/// A measured scalar with its standard deviation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measured {
-    /// Measured value.
-    pub value: f64,
-    /// Standard deviation (> 0), same unit.
-    pub sigma: f64,
-}
-
 /// Which frame a post-impact velocity was measured in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VelocityFrame {
@@ -282,13 +273,13 @@ pub struct Runout {
     /// Path length of the CG from separation to rest (m).
     pub distance: Measured,
     /// Drag factor f = a/g on the level (given, or μ n from friction and braked share).
-    pub drag: Uncertain,
+    pub drag: Measured,
     /// Tyre–road friction coefficient and braked share, where the drag factor came from them.
-    pub friction_braked: Option<(Uncertain, Uncertain)>,
+    pub friction_braked: Option<(Measured, Measured)>,
     /// Grade along the run-out (rise over run, positive uphill); 0 where not given.
-    pub grade: Uncertain,
+    pub grade: Measured,
     /// Deceleration `a = g (f cos α + sin α)` (m/s²) with its propagated σ.
-    pub deceleration: Uncertain,
+    pub deceleration: Measured,
     /// Rotation from separation to rest (rad, counter-clockwise positive), where measured.
     pub rotation: Option<Measured>,
 }

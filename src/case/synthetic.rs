@@ -4,7 +4,7 @@
 use toml::Value;
 
 use super::raw::{RawAfter, RawCase, RawImpact, RawTruth, RawVehicle};
-use super::{Case, Quantity};
+use super::{Case, Measured, Quantity};
 use crate::physics::Collision;
 use crate::rng::SplitMix64;
 use crate::units;
@@ -213,11 +213,8 @@ pub fn add_evidence(raw: &mut RawCase, collision: &Collision, opts: &EvidenceOpt
     let mut noisy = |x: f64, s: f64| if opts.noise { x + s * rng.normal() } else { x };
     let after = collision.after();
     let has = |k: EvidenceKind| opts.kinds.contains(&k);
-    let decel = runout::deceleration(
-        runout::Uncertain::exact(opts.drag.0),
-        runout::Uncertain::exact(opts.grade),
-    )
-    .value;
+    let decel =
+        runout::deceleration(Measured::exact(opts.drag.0), Measured::exact(opts.grade)).value;
     let dissipated = collision.energy_dissipated().unwrap_or(f64::NAN);
     let vehicles = raw
         .vehicles

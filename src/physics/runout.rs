@@ -17,26 +17,11 @@
 /// Standard gravity (m/s²), ISO 80000-3.
 pub const G: f64 = 9.806_65;
 
-/// A value with a standard deviation (0 for an exact value).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Uncertain {
-    /// Value.
-    pub value: f64,
-    /// Standard deviation (≥ 0), same unit.
-    pub sigma: f64,
-}
+use crate::value::Measured;
 
-impl Uncertain {
-    /// An exact value.
-    pub fn exact(value: f64) -> Self {
-        Self { value, sigma: 0.0 }
-    }
-
-    /// A value with a standard deviation.
-    pub fn new(value: f64, sigma: f64) -> Self {
-        Self { value, sigma }
-    }
-}
+/// The run-out's former name for [`Measured`], kept while `src/estimation`
+/// still uses it.
+pub type Uncertain = Measured;
 
 /// First-order σ of a function from its partial derivatives and the inputs' σ.
 fn propagate(terms: &[(f64, f64)]) -> f64 {
@@ -49,13 +34,13 @@ fn propagate(terms: &[(f64, f64)]) -> f64 {
 
 /// Deceleration along the run-out (m/s², positive slowing down):
 /// `a = g (f cos α + sin α)` with `α = atan(grade)`.
-pub fn deceleration(drag: Uncertain, grade: Uncertain) -> Uncertain {
+pub fn deceleration(drag: Measured, grade: Measured) -> Measured {
     let alpha = grade.value.atan();
     let (s, c) = alpha.sin_cos();
     let a = G * (drag.value * c + s);
     // dα/dG = 1/(1 + G²) = cos² α.
     let da_dgrade = G * (-drag.value * s + c) * c * c;
-    Uncertain::new(
+    Measured::new(
         a,
         propagate(&[(G * c, drag.sigma), (da_dgrade, grade.sigma)]),
     )
@@ -63,8 +48,8 @@ pub fn deceleration(drag: Uncertain, grade: Uncertain) -> Uncertain {
 
 /// Drag factor of a vehicle with friction coefficient μ and a share `braked`
 /// of its weight on braked wheels: `f = μ n`.
-pub fn drag_factor(friction: Uncertain, braked: Uncertain) -> Uncertain {
-    Uncertain::new(
+pub fn drag_factor(friction: Measured, braked: Measured) -> Measured {
+    Measured::new(
         friction.value * braked.value,
         propagate(&[
             (braked.value, friction.sigma),
@@ -75,9 +60,9 @@ pub fn drag_factor(friction: Uncertain, braked: Uncertain) -> Uncertain {
 
 /// Speed at separation (m/s) from the run-out distance (m) and the
 /// deceleration (m/s²): `v = √(2 a d)`.
-pub fn speed(distance: Uncertain, decel: Uncertain) -> Uncertain {
+pub fn speed(distance: Measured, decel: Measured) -> Measured {
     let v = (2.0 * decel.value * distance.value).sqrt();
-    Uncertain::new(
+    Measured::new(
         v,
         propagate(&[
             (v / (2.0 * distance.value), distance.sigma),
@@ -89,10 +74,10 @@ pub fn speed(distance: Uncertain, decel: Uncertain) -> Uncertain {
 /// Yaw rate at separation (rad/s) from the rotation to rest (rad), the
 /// run-out distance (m) and the deceleration (m/s²):
 /// `ω = Δψ v / d = Δψ √(2 a / d)`.
-pub fn yaw_rate(rotation: Uncertain, distance: Uncertain, decel: Uncertain) -> Uncertain {
+pub fn yaw_rate(rotation: Measured, distance: Measured, decel: Measured) -> Measured {
     let k = (2.0 * decel.value / distance.value).sqrt();
     let w = rotation.value * k;
-    Uncertain::new(
+    Measured::new(
         w,
         propagate(&[
             (k, rotation.sigma),
@@ -122,25 +107,25 @@ mod tests {
     #[test]
     fn hand_calculations() {
         // 20 m at f = 0.7, level: v = √(2·0.7·9.80665·20) = 16.5706 m/s (59.65 km/h).
-        let a = deceleration(Uncertain::exact(0.7), Uncertain::exact(0.0));
+        let a = deceleration(Measured::exact(0.7), Measured::exact(0.0));
         assert!((a.value - 6.864_655).abs() < 1e-6);
-        let v = speed(Uncertain::exact(20.0), a);
+        let v = speed(Measured::exact(20.0), a);
         assert!((v.value - 16.570_64).abs() < 1e-4, "{v:?}");
         // 5 % uphill: a = g (0.7 cos α + sin α), α = atan 0.05 = 2.8624°.
-        let a = deceleration(Uncertain::exact(0.7), Uncertain::exact(0.05));
+        let a = deceleration(Measured::exact(0.7), Measured::exact(0.05));
         assert!((a.value - 9.80665 * (0.7 * 0.998_752_3 + 0.049_937_6)).abs() < 1e-5);
         // 90° in 20 m at 6.864655 m/s²: ω = (π/2)·√(2·6.864655/20) = 1.30146 rad/s.
-        let a = deceleration(Uncertain::exact(0.7), Uncertain::exact(0.0));
+        let a = deceleration(Measured::exact(0.7), Measured::exact(0.0));
         let w = yaw_rate(
-            Uncertain::exact(std::f64::consts::FRAC_PI_2),
-            Uncertain::exact(20.0),
+            Measured::exact(std::f64::consts::FRAC_PI_2),
+            Measured::exact(20.0),
             a,
         );
         assert!((w.value - 1.301_455).abs() < 1e-5, "{w:?}");
         assert!((rotation(v.value, w.value, a.value) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!((distance(v.value, a.value) - 20.0).abs() < 1e-12);
         // f = μ n: 0.8 with half the weight braked.
-        let f = drag_factor(Uncertain::exact(0.8), Uncertain::exact(0.5));
+        let f = drag_factor(Measured::exact(0.8), Measured::exact(0.5));
         assert_eq!(f.value, 0.4);
     }
 
@@ -149,10 +134,10 @@ mod tests {
         let (d, f, g, r) = (18.0, 0.65, 0.03, 1.2);
         let (sd, sf, sg, sr) = (0.5, 0.05, 0.01, 0.1);
         let w_of = |d: f64, f: f64, g: f64, r: f64| {
-            let a = deceleration(Uncertain::exact(f), Uncertain::exact(g));
+            let a = deceleration(Measured::exact(f), Measured::exact(g));
             (
-                speed(Uncertain::exact(d), a).value,
-                yaw_rate(Uncertain::exact(r), Uncertain::exact(d), a).value,
+                speed(Measured::exact(d), a).value,
+                yaw_rate(Measured::exact(r), Measured::exact(d), a).value,
             )
         };
         let h = 1e-6;
@@ -167,9 +152,9 @@ mod tests {
         let sw =
             ((dd.1 * sd).powi(2) + (df.1 * sf).powi(2) + (dg.1 * sg).powi(2) + (dr.1 * sr).powi(2))
                 .sqrt();
-        let a = deceleration(Uncertain::new(f, sf), Uncertain::new(g, sg));
-        let v = speed(Uncertain::new(d, sd), a);
-        let w = yaw_rate(Uncertain::new(r, sr), Uncertain::new(d, sd), a);
+        let a = deceleration(Measured::new(f, sf), Measured::new(g, sg));
+        let v = speed(Measured::new(d, sd), a);
+        let w = yaw_rate(Measured::new(r, sr), Measured::new(d, sd), a);
         assert!((v.sigma - sv).abs() < 1e-5 * sv, "{} vs {sv}", v.sigma);
         assert!((w.sigma - sw).abs() < 1e-5 * sw, "{} vs {sw}", w.sigma);
     }

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-use super::{PostMeasurement, Run, RunVehicle, Stated, StatedRestitution};
+use super::{PostMeasurement, Run, RunVehicle, StatedRestitution};
 use crate::case::{Measured, VelocityFrame};
 use crate::physics::{Motion, RigidBody, frame};
 use crate::units;
@@ -825,7 +825,7 @@ pub fn parse_row(
                     format!("expected the impulse σ in N·s (≥ 0; empty: exact), found {sigma}"),
                 ));
             }
-            Some(Stated { value, sigma })
+            Some(Measured { value, sigma })
         }
     };
     let normal = f

@@ -37,15 +37,6 @@ use crate::physics::{CollisionFrame, Impulse, Motion, RigidBody, frame};
 
 pub use heading::FittedHeading;
 
-/// A value stated by the protocol, with its σ (0 where stated as exact).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Stated {
-    /// The value (SI).
-    pub value: f64,
-    /// Its standard deviation (SI); 0 for a value given as exact.
-    pub sigma: f64,
-}
-
 /// The restitution a protocol states.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StatedRestitution {
@@ -175,8 +166,8 @@ pub struct Run {
     pub vehicles: [RunVehicle; 2],
     /// Heading of `n` (rad); `None`: vehicle 2's heading + π (conventions.md).
     pub normal: Option<f64>,
-    /// The protocol's impulse magnitude |S| (N·s).
-    pub impulse: Option<Stated>,
+    /// The protocol's impulse magnitude |S| (N·s), σ 0 where stated as exact.
+    pub impulse: Option<Measured>,
     /// The protocol's restitution.
     pub restitution: Option<StatedRestitution>,
     /// Headings that were unknown and fitted from the momentum balance.
@@ -307,14 +298,8 @@ pub fn from_case(case: &Case, simulator_restitution: Option<f64>) -> Result<Run,
     }
     let vehicles: [RunVehicle; 2] = vehicles.try_into().expect("two vehicles");
     let impulse = case.impact.impulse.map(|m| match m {
-        ImpulseMagnitude::Known(s) => Stated {
-            value: s,
-            sigma: 0.0,
-        },
-        ImpulseMagnitude::Measured(m) => Stated {
-            value: m.value,
-            sigma: m.sigma,
-        },
+        ImpulseMagnitude::Known(s) => Measured::exact(s),
+        ImpulseMagnitude::Measured(m) => m,
     });
     let restitution = match (case.impact.restitution, simulator_restitution) {
         (Some(r), _) => Some(StatedRestitution::AtContact(r)),

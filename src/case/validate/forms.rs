@@ -6,7 +6,6 @@ use toml::Value;
 use super::{Validator, describe};
 use crate::case::ranges::Range;
 use crate::case::{CaseError, InputKey, Measured, Quantity, Spread, UncertainInput};
-use crate::physics::runout::Uncertain;
 
 /// The forms an input number can take.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -275,15 +274,15 @@ impl Validator<'_> {
         key: &str,
         what: &str,
         unit: &str,
-    ) -> Result<Uncertain, CaseError> {
+    ) -> Result<Measured, CaseError> {
         let expected = format!("{what}: a number, or {{ value, sigma }} when uncertain");
         match v {
             Value::Table(t) => {
                 let (value, sigma) = self.value_sigma(t, key, unit, &expected)?;
-                Ok(Uncertain::new(value, sigma))
+                Ok(Measured::new(value, sigma))
             }
             Value::Float(_) | Value::Integer(_) => {
-                Ok(Uncertain::exact(self.number(v, key, &expected)?))
+                Ok(Measured::exact(self.number(v, key, &expected)?))
             }
             other => Err(self.err(
                 key,

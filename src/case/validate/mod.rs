@@ -15,7 +15,6 @@ use super::diagnostics::clip;
 use super::ranges::{self, Range, num};
 use super::raw::{RawCase, RawProtocol, RawVehicle};
 use super::{Case, CaseError, Measured, ModelKind, Protocol};
-use crate::physics::runout::Uncertain;
 
 pub(crate) use forms::Input;
 
@@ -201,18 +200,11 @@ impl Validator<'_> {
     }
 
     /// A number (σ 0) or `{ value, sigma }` within `r`.
-    fn range_uncertain(&self, u: Uncertain, key: &str, r: &Range) -> Result<Uncertain, CaseError> {
+    fn range_uncertain(&self, u: Measured, key: &str, r: &Range) -> Result<Measured, CaseError> {
         if u.sigma == 0.0 {
             self.range(u.value, key, r)?;
         } else {
-            self.range_measured(
-                Measured {
-                    value: u.value,
-                    sigma: u.sigma,
-                },
-                key,
-                r,
-            )?;
+            self.range_measured(u, key, r)?;
         }
         Ok(u)
     }

@@ -12,7 +12,7 @@ use crate::case::{
     UncertainInput, Vehicle, VelocityFrame,
 };
 use crate::physics::RigidBody;
-use crate::physics::runout::{self, Uncertain};
+use crate::physics::runout;
 use crate::units;
 
 impl Validator<'_> {
@@ -257,7 +257,7 @@ impl Validator<'_> {
             ));
         }
         let distance = self.range_measured(distance, &k("distance"), &ranges::DISTANCE)?;
-        let positive = |u: Uncertain, key: &str, what: &str| -> Result<Uncertain, CaseError> {
+        let positive = |u: Measured, key: &str, what: &str| -> Result<Measured, CaseError> {
             if u.value > 0.0 {
                 Ok(u)
             } else {
@@ -319,7 +319,7 @@ impl Validator<'_> {
                 }
                 self.range_uncertain(g, &k("grade"), &ranges::GRADE)?
             }
-            None => Uncertain::exact(0.0),
+            None => Measured::exact(0.0),
         };
         let deceleration = runout::deceleration(drag, grade);
         if deceleration.value <= 0.0 {
