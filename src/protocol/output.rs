@@ -21,10 +21,7 @@ fn finite(x: f64) -> Option<f64> {
 
 /// `{ "value", "sigma" }`, scaled (1 for SI, degrees for angles).
 fn unc(u: &Uncertain, scale: f64) -> Value {
-    json!({
-        "value": finite(u.value * scale),
-        "sigma": u.sigma.map(|s| s * scale).and_then(finite),
-    })
+    json!(u.scaled(scale))
 }
 
 fn unc_opt(u: Option<&Uncertain>, scale: f64) -> Value {
@@ -35,26 +32,6 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 fn vec3(v: &nalgebra::Vector3<f64>) -> Value {
     json!([finite(v.x), finite(v.y), finite(v.z)])
-}
-
-/// `{ "value", "sigma" }`, typed (the per-run output is written often).
-#[derive(Serialize)]
-struct ValueSigma {
-    value: Option<f64>,
-    sigma: Option<f64>,
-}
-
-impl ValueSigma {
-    fn of(u: &Uncertain, scale: f64) -> Self {
-        Self {
-            value: finite(u.value * scale),
-            sigma: u.sigma.map(|s| s * scale).and_then(finite),
-        }
-    }
-
-    fn of_opt(u: Option<&Uncertain>, scale: f64) -> Option<Self> {
-        u.map(|u| Self::of(u, scale))
-    }
 }
 
 #[derive(Serialize)]
@@ -105,14 +82,14 @@ struct RunOut<'a> {
     group: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     source: Option<&'a str>,
-    theta: ValueSigma,
-    theta_b: Option<ValueSigma>,
+    theta: Uncertain,
+    theta_b: Option<Uncertain>,
     impulse: ImpulseOut,
-    impulse_azimuth_deg: ValueSigma,
-    impulse_elevation_deg: Option<ValueSigma>,
-    mu: ValueSigma,
+    impulse_azimuth_deg: Uncertain,
+    impulse_elevation_deg: Option<Uncertain>,
+    mu: Uncertain,
     momentum: MomentumOut,
-    restitution: Option<ValueSigma>,
+    restitution: Option<Uncertain>,
     pdof_deg: [f64; 2],
     energy: EnergyOut,
     truth: Option<TruthOut>,
@@ -130,8 +107,8 @@ impl<'a> RunOut<'a> {
             name: &f.name,
             group: None,
             source: None,
-            theta: ValueSigma::of(&f.theta, 1.0),
-            theta_b: ValueSigma::of_opt(f.theta_b.as_ref(), 1.0),
+            theta: f.theta,
+            theta_b: f.theta_b,
             impulse: ImpulseOut {
                 n: finite(s.x),
                 t: finite(s.y),
@@ -148,15 +125,15 @@ impl<'a> RunOut<'a> {
                     magnitude: f.magnitude.sigma.and_then(finite),
                 },
             },
-            impulse_azimuth_deg: ValueSigma::of(&f.azimuth, DEG),
-            impulse_elevation_deg: ValueSigma::of_opt(f.elevation.as_ref(), DEG),
-            mu: ValueSigma::of(&f.mu, 1.0),
+            impulse_azimuth_deg: f.azimuth.scaled(DEG),
+            impulse_elevation_deg: f.elevation.map(|u| u.scaled(DEG)),
+            mu: f.mu,
             momentum: MomentumOut {
                 chi2: finite(f.impulse.chi2),
                 dof: f.impulse.dof,
                 p_value: f.momentum_p_value,
             },
-            restitution: ValueSigma::of_opt(f.restitution.as_ref(), 1.0),
+            restitution: f.restitution,
             pdof_deg: f.pdof_deg,
             energy: EnergyOut {
                 before: finite(e.before),

@@ -10,6 +10,7 @@
 //! or quadratic in them.
 
 use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
 
 use super::Run;
 use super::momentum::{self, ImpulseEstimate};
@@ -18,7 +19,11 @@ use crate::estimation::stats::chi2_p_value;
 use crate::physics::{Collision, Impulse, Motion, energy, frame, restitution};
 
 /// A value with its linearised σ; `sigma` is `None` where it is not finite.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Not [`crate::value::Measured`]: a σ that cannot be propagated is absent
+/// here, not 0 (exact). Serialised as `{ "value", "sigma" }` (the key pair of
+/// `docs/validate.md` and `docs/fit-theta.md`), a number that is not finite
+/// as `null`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Uncertain {
     /// The value (SI; angles in radians).
     pub value: f64,
@@ -33,6 +38,15 @@ impl Uncertain {
         Self {
             value,
             sigma: (var.is_finite() && var >= 0.0).then(|| var.sqrt()),
+        }
+    }
+
+    /// Value and σ times `k` (> 0), a change of unit: 1 for SI, degrees per
+    /// radian for an angle.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            value: self.value * k,
+            sigma: self.sigma.map(|s| s * k),
         }
     }
 }
