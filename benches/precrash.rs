@@ -38,7 +38,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("inner solve (seed-table1, one outer point)", |b| {
         b.iter(|| {
             let (a, cst) = problem.inner_affine(black_box(&outer));
-            inner::solve(&a, &cst, &y, &s, &problem.inner, &[], None)
+            inner::solve(&a, &cst, &y, &s, &problem.inner, &[], None, None)
         })
     });
 

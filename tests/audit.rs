@@ -234,3 +234,41 @@ fn heading_windows_are_angles() {
         "headings differ by {d}"
     );
 }
+
+/// Table 1 measures all six post-impact rates but gives no contact points,
+/// so the model predicts none of them. Their energy is real: by hand,
+/// ½ Σ J ω² = ½ (2325·1.10² + 14636·0.69² + 18119·0.27²) +
+/// ½ (410·0.26² + 1654·1.82² + 1576·4.00²) = 5 551.162 + 15 361.213 =
+/// 20 912.375 J, and the energy balance the audit checks counts it.
+#[test]
+fn measured_rotation_the_model_does_not_predict_counts_in_the_energy() {
+    let case = case::read(Path::new("cases/seed-table1.toml")).unwrap();
+    let p = Problem::from_case(&case).unwrap();
+    assert!(
+        (p.unpredicted_rotation - 20_912.375_15).abs() < 1e-6,
+        "{}",
+        p.unpredicted_rotation
+    );
+    let found = outer::search(&p, &Settings::default());
+    let s = p.state(&found.outer, found.inner.q.as_slice());
+    let o = p.outcome(&s);
+    let kinetic = |m: f64, v: nalgebra::Vector3<f64>| 0.5 * m * v.norm_squared();
+    let before: f64 = (0..2)
+        .map(|i| kinetic(s.bodies[i].mass, o.before[i].velocity))
+        .sum();
+    let after: f64 = (0..2)
+        .map(|i| kinetic(s.bodies[i].mass, o.after[i].motion.velocity))
+        .sum();
+    let balance = p.energy_balance(&s).unwrap();
+    assert!(
+        (balance - (before - after - 20_912.375_15)).abs() < 1e-6 * before,
+        "{balance} vs {}",
+        before - after - 20_912.375_15
+    );
+    let r = reconstruct(&case, &Settings::default()).unwrap();
+    assert!(
+        r.warnings.iter().any(|w| w.contains("20.9 kJ")),
+        "{:?}",
+        r.warnings
+    );
+}

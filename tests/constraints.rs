@@ -144,16 +144,7 @@ velocity_sigma = 0.05
     let path = std::path::Path::new("collinear.toml");
     let without = precrash::case::from_str(&text(""), path).unwrap();
     let r = reconstruct(&without, &Settings::default()).unwrap();
-    // A whole valley fits; where on it the search stops (inside, or at the
-    // bound speed 2 ≥ 0) is not the data's to decide, and either way no
-    // speed is given a ±.
-    assert!(
-        matches!(r.status, Status::NotIdentifiable | Status::BoundLimited),
-        "{:?}: {}",
-        r.status,
-        r.status_detail
-    );
-    assert!(r.vehicles.iter().all(|v| v.speed.sigma.is_none()));
+    assert_eq!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
 
     // Hand solution: post-impact ground velocities 0 and +6 m/s, separation
     // 6 m/s; e = 0.2 gives a closing speed of 30 m/s: v_A + v_B = 30.

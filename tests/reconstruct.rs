@@ -104,14 +104,8 @@ fn collinear_without_impulse_is_not_identifiable() {
     let text = common::COLLINEAR;
     let case = precrash::case::from_str(text, std::path::Path::new("collinear.toml")).unwrap();
     let r = reconstruct(&case, &Settings::default()).unwrap();
-    // Where on the valley the search stops is arbitrary: inside it (not
-    // identifiable), or at the bound speed 2 ≥ 0 (limited by that bound,
-    // and the direction the data leave free is named either way).
-    let d = match r.status {
-        Status::NotIdentifiable => r.undetermined.clone().expect("the free direction is named"),
-        Status::BoundLimited => r.status_detail.clone(),
-        other => panic!("{other:?}: {}", r.status_detail),
-    };
+    assert_eq!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
+    let d = r.undetermined.expect("the free direction is named");
     assert!(d.contains("speed 1") && d.contains("speed 2"), "{d}");
     // The speeds have no σ: never a tight, wrong number.
     assert!(r.vehicles[0].speed.sigma.is_none());

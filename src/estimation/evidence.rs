@@ -58,6 +58,8 @@ pub struct InnerMaps {
     /// The impulse on vehicle 2 in n, t, b, where it is Cartesian in the
     /// inner block (then |S|, θ and θ_b are not affine in it).
     impulse: Option<[Affine; 3]>,
+    /// Measured rotation the model does not predict (J).
+    unpredicted: f64,
 }
 
 const N: usize = 3 * 3 * 2 + 2 + 2 + 3;
@@ -107,14 +109,15 @@ impl InnerMaps {
             vehicles: [vehicle(0), vehicle(1)],
             closing,
             impulse,
+            unpredicted: p.unpredicted_rotation,
         }
     }
 
     /// Kinetic energy before minus after (J) and its gradient, the
-    /// post-impact rotation counted where predicted
-    /// ([`Problem::energy_balance`]).
+    /// post-impact rotation counted where predicted and, where not, as
+    /// measured ([`Problem::energy_balance`]).
     pub fn energy_balance(&self, q: &DVector<f64>) -> Valued {
-        let mut e = 0.0;
+        let mut e = -self.unpredicted;
         let mut g = DVector::zeros(q.len());
         for m in &self.vehicles {
             for a in 0..3 {
@@ -177,7 +180,11 @@ impl InnerMaps {
             }
             // Σ ½ m (|u|² − |v|²) − Σ ½ J ω², pre-impact rotation zero; used
             // only where every rate is predicted (both contact points).
-            Observable::EnergyDissipated => self.energy_balance(q),
+            // (Assembled only where every rate is predicted: nothing unpredicted.)
+            Observable::EnergyDissipated => {
+                let (e, g) = self.energy_balance(q);
+                (e + self.unpredicted, g)
+            }
             // ‖S‖ and the ratios of the Cartesian impulse. At S = 0 the
             // gradient of ‖S‖ is taken along n (the direction of a push).
             Observable::ImpulseMagnitude => {

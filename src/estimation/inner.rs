@@ -144,11 +144,20 @@ enum Origin {
 /// give a minimiser (the minimum-norm one). `None` where the rows
 /// contradict each other. `λ` are the multipliers: for a row held as an
 /// inequality `e·x ≤ d`, `λ ≥ 0` at the optimum (Nocedal & Wright,
-/// "Numerical Optimization", 2nd ed., Thm. 16.4 and §16.5).
-fn kkt(m: &DMatrix<f64>, r: &DVector<f64>, rows: &[&Row]) -> Option<(DVector<f64>, DVector<f64>)> {
+/// "Numerical Optimization", 2nd ed., Thm. 16.4 and §16.5). Of the
+/// minimisers, the one nearest `x_ref` (the nominal point), so that where
+/// the data leave a direction free the answer sits at a physical place, not
+/// wherever the origin of the scaled unknowns puts it.
+fn kkt(
+    m: &DMatrix<f64>,
+    r: &DVector<f64>,
+    rows: &[&Row],
+    x_ref: &DVector<f64>,
+) -> Option<(DVector<f64>, DVector<f64>)> {
     let (k, p) = (m.ncols(), rows.len());
+    let r = &(r - m * x_ref);
     if p == 0 {
-        return Some((least_squares(m, r), DVector::zeros(0)));
+        return Some((x_ref + least_squares(m, r), DVector::zeros(0)));
     }
     let mut kkt = DMatrix::zeros(k + p, k + p);
     kkt.view_mut((0, 0), (k, k)).copy_from(&(m.transpose() * m));
@@ -161,7 +170,7 @@ fn kkt(m: &DMatrix<f64>, r: &DVector<f64>, rows: &[&Row]) -> Option<(DVector<f64
     let mut rhs = DVector::zeros(k + p);
     rhs.rows_mut(0, k).copy_from(&(m.transpose() * r));
     for (i, row) in rows.iter().enumerate() {
-        rhs[k + i] = row.d;
+        rhs[k + i] = row.d - row.e.dot(x_ref);
     }
     let svd = kkt.clone().svd(true, true);
     let tol = svd.singular_values.max() * 1e-12 * ((k + p) as f64);
@@ -171,7 +180,7 @@ fn kkt(m: &DMatrix<f64>, r: &DVector<f64>, rows: &[&Row]) -> Option<(DVector<f64
     {
         return None;
     }
-    Some((z.rows(0, k).into_owned(), z.rows(k, p).into_owned()))
+    Some((x_ref + z.rows(0, k), z.rows(k, p).into_owned()))
 }
 
 /// Whether `q` lies within the bounds and satisfies every row and the
@@ -200,9 +209,12 @@ pub(crate) fn feasible(
 pub const ACTIVE_SET_BUDGET: usize = 40;
 
 /// Solves the bounded, linearly constrained weighted least-squares problem.
+#[allow(clippy::too_many_arguments)] // the QP's data, each a different thing
 /// `a`, `c`: the affine predictions; `y`, `sigma`: measurements; `bounds`:
 /// box on each inner parameter; `constraints`: rows `g·q ≤ h` (or `= h`);
-/// `cone`: the friction cone on the Cartesian impulse, where there is one.
+/// `cone`: the friction cone on the Cartesian impulse, where there is one;
+/// `reference`: where the data leave a direction free, the minimiser
+/// nearest this point (in the unknowns' column-scaled metric) is returned.
 ///
 /// The QP is convex, so a point that is feasible and satisfies the KKT
 /// conditions on some active set (multipliers ≥ 0) is its solution. The
@@ -219,6 +231,7 @@ pub fn solve(
     bounds: &[Param],
     constraints: &[InnerConstraint],
     cone: Option<&Cone>,
+    reference: Option<&DVector<f64>>,
 ) -> InnerSolution {
     let k = bounds.len();
     let nc = constraints.len();
@@ -241,6 +254,12 @@ pub fn solve(
         m.column_mut(j).scale_mut(*s);
     }
     let r = (y - c).component_div(sigma);
+    let x_ref = match reference {
+        Some(q) if q.len() == k && q.iter().all(|v| v.is_finite()) => {
+            DVector::from_iterator(k, q.iter().zip(&scale).map(|(q, s)| q / s))
+        }
+        _ => DVector::zeros(k),
+    };
     let chi2_of = |q: &DVector<f64>| ((a * q + c - y).component_div(sigma)).norm_squared();
     let unscale =
         |x: &DVector<f64>| DVector::from_iterator(k, x.iter().zip(&scale).map(|(x, s)| x * s));
@@ -340,7 +359,7 @@ pub fn solve(
             .iter()
             .chain(held.iter().map(|&i| &candidates[i]))
             .collect();
-        let Some((x, lambda)) = kkt(&m, &r, &rows) else {
+        let Some((x, lambda)) = kkt(&m, &r, &rows, &x_ref) else {
             break;
         };
         // A held row pulling the wrong way: let it go (the most negative).
@@ -479,7 +498,7 @@ pub fn solve(
     let polished = if on_cone {
         None
     } else {
-        kkt(&m, &r, &held).map(|(x, _)| settle(&x, &held).0)
+        kkt(&m, &r, &held, &x_ref).map(|(x, _)| settle(&x, &held).0)
     };
     let q = match polished {
         Some(pq)
@@ -526,6 +545,7 @@ mod tests {
             &[param(-10.0, 10.0), param(-10.0, 10.0)],
             &[],
             None,
+            None,
         );
         assert!(!sol.used_qp);
         assert!((sol.q[0] - 1.0).abs() < 1e-12 && (sol.q[1] - 2.0).abs() < 1e-12);
@@ -546,6 +566,7 @@ mod tests {
             &s,
             &[param(0.0, 2.0), param(0.0, f64::INFINITY)],
             &[],
+            None,
             None,
         );
         assert!(sol.used_qp && sol.ok);
@@ -570,6 +591,7 @@ mod tests {
             &s,
             &[param(-10.0, 10.0), param(-10.0, 1.0)],
             &[],
+            None,
             None,
         );
         assert!((sol.q[0] - 2.0).abs() < 1e-12, "{}", sol.q);
@@ -598,6 +620,7 @@ mod tests {
             &s,
             &[param(-10.0, 10.0), param(-10.0, 10.0)],
             &[con],
+            None,
             None,
         );
         assert!(sol.ok && sol.used_qp);
@@ -633,6 +656,7 @@ mod tests {
             &[param(-10.0, 10.0), param(0.5, 10.0)],
             &[con],
             None,
+            None,
         );
         assert!(sol.ok);
         assert_eq!(sol.q[1], 0.5);
@@ -658,7 +682,16 @@ mod tests {
             equality: false,
         };
         let bounds = [param(0.0, 1.0), param(0.0, 10.0)];
-        let sol = solve(&a, &c, &y, &s, &bounds, std::slice::from_ref(&con), None);
+        let sol = solve(
+            &a,
+            &c,
+            &y,
+            &s,
+            &bounds,
+            std::slice::from_ref(&con),
+            None,
+            None,
+        );
         assert!(sol.ok, "{sol:?}");
         assert!(sol.chi2 < 1e-18, "{}", sol.chi2);
         assert!(feasible(&sol.q, &bounds, &[con], None), "{}", sol.q);
@@ -683,7 +716,7 @@ mod tests {
             param(f64::NEG_INFINITY, f64::INFINITY),
             param(f64::NEG_INFINITY, f64::INFINITY),
         ];
-        let sol = solve(&a, &c, &y, &s, &bounds, &[], Some(&cone));
+        let sol = solve(&a, &c, &y, &s, &bounds, &[], Some(&cone), None);
         assert!(sol.ok && sol.used_qp, "{sol:?}");
         assert!((sol.q[0] - 1.6).abs() < 1e-6, "{}", sol.q);
         assert!((sol.q[1] - 0.8).abs() < 1e-6, "{}", sol.q);
@@ -692,7 +725,7 @@ mod tests {
         assert!(cone.excess(&sol.q) <= 1e-9, "{}", cone.excess(&sol.q));
         // Inside the cone already: the plain least-squares answer.
         let inside = DVector::from_vec(vec![2.0, 0.5, 0.2]);
-        let sol = solve(&a, &c, &inside, &s, &bounds, &[], Some(&cone));
+        let sol = solve(&a, &c, &inside, &s, &bounds, &[], Some(&cone), None);
         assert!(!sol.used_qp && (sol.q - inside).norm() < 1e-12);
     }
 }

@@ -127,6 +127,7 @@ impl OuterCost<'_> {
                 &p.inner,
                 &constraints,
                 self.cone.as_ref(),
+                Some(&self.nominal(outer).0),
             );
             self.count(&sol);
             sol
@@ -157,6 +158,48 @@ impl OuterCost<'_> {
         let s = p.state(outer, q.as_slice());
         p.energy_balance(&s)
             .is_some_and(|e| e < -1e-9 * (1.0 + p.energy_before(&s)))
+    }
+
+    /// The nominal inner block at outer parameters `outer`, and how weakly
+    /// the start holds it: speeds at their bounds' midpoints, |S| (or S_n)
+    /// at the reduced mass times the closing speed, S_t = S_b = 0.
+    fn nominal(&self, outer: &[f64]) -> (DVector<f64>, DVector<f64>) {
+        let p = &self.problem;
+        let k = p.inner.len();
+        let nominal = p.state(outer, &[]);
+        let closing = {
+            let v = [0, 1].map(|i| {
+                crate::physics::Motion::translating(nominal.speeds[i], nominal.headings[i]).velocity
+            });
+            (v[0] - v[1]).norm()
+        };
+        let (m1, m2) = (nominal.bodies[0].mass, nominal.bodies[1].mass);
+        let reduced = m1 * m2 / (m1 + m2);
+        let mut q_nom = DVector::zeros(k);
+        let mut spread = DVector::zeros(k);
+        for (j, b) in p.inner.iter().enumerate() {
+            let (v, s) = match b.kind {
+                ParamKind::Magnitude | ParamKind::Impulse(0) => {
+                    let v = (reduced * closing).max(1.0);
+                    (v, v)
+                }
+                // A central push: no tangential or binormal part, held as
+                // weakly as the normal one.
+                ParamKind::Impulse(_) => (0.0, (reduced * closing).max(1.0)),
+                kind => {
+                    let v = nominal.get(kind);
+                    let s = if (b.upper - b.lower).is_finite() {
+                        (b.upper - b.lower).max(1e-9)
+                    } else {
+                        v.abs().max(1.0)
+                    };
+                    (v.clamp(b.lower, b.upper), s)
+                }
+            };
+            q_nom[j] = v;
+            spread[j] = 1e3 * s;
+        }
+        (q_nom, spread)
     }
 
     fn count(&self, sol: &InnerSolution) {
@@ -220,39 +263,7 @@ impl OuterCost<'_> {
             }
         };
         // Start: the affine rows plus a weak pull to the nominal point.
-        let nominal = p.state(outer, &[]);
-        let closing = {
-            let v = [0, 1].map(|i| {
-                crate::physics::Motion::translating(nominal.speeds[i], nominal.headings[i]).velocity
-            });
-            (v[0] - v[1]).norm()
-        };
-        let (m1, m2) = (nominal.bodies[0].mass, nominal.bodies[1].mass);
-        let reduced = m1 * m2 / (m1 + m2);
-        let mut q_nom = DVector::zeros(k);
-        let mut spread = DVector::zeros(k);
-        for (j, b) in p.inner.iter().enumerate() {
-            let (v, s) = match b.kind {
-                ParamKind::Magnitude | ParamKind::Impulse(0) => {
-                    let v = (reduced * closing).max(1.0);
-                    (v, v)
-                }
-                // A central push: no tangential or binormal part, held as
-                // weakly as the normal one.
-                ParamKind::Impulse(_) => (0.0, (reduced * closing).max(1.0)),
-                kind => {
-                    let v = nominal.get(kind);
-                    let s = if (b.upper - b.lower).is_finite() {
-                        (b.upper - b.lower).max(1e-9)
-                    } else {
-                        v.abs().max(1.0)
-                    };
-                    (v.clamp(b.lower, b.upper), s)
-                }
-            };
-            q_nom[j] = v;
-            spread[j] = 1e3 * s;
-        }
+        let (q_nom, spread) = self.nominal(outer);
         let n = a.nrows();
         let mut a_aug = DMatrix::zeros(n + k, k);
         a_aug.view_mut((0, 0), (n, k)).copy_from(a);
@@ -292,6 +303,7 @@ impl OuterCost<'_> {
                     &p.inner,
                     constraints,
                     self.cone.as_ref(),
+                    Some(&q_nom),
                 );
                 self.count(&sol);
                 if !sol.ok {
@@ -320,11 +332,13 @@ impl OuterCost<'_> {
         for _ in 0..steps {
             rows.truncate(constraints.len());
             if energy {
-                // E(q_k) + g·(q − q_k) ≥ 0  ⇔  −g·q ≤ E(q_k) − g·q_k.
+                // E(q_k) + g·(q − q_k) ≥ ε  ⇔  −g·q ≤ E(q_k) − g·q_k − ε:
+                // aimed a tolerance inside, so that the answer dissipates
+                // (E ≥ 0), not gains by round-off.
                 let (e, g) = maps.energy_balance(&sol.q);
                 rows.push(InnerConstraint {
                     name: "no kinetic energy gained".into(),
-                    h: e - g.dot(&sol.q),
+                    h: e - g.dot(&sol.q) - tol(&sol.q),
                     g: -g,
                     equality: false,
                 });
@@ -337,6 +351,7 @@ impl OuterCost<'_> {
                 &p.inner,
                 &rows,
                 self.cone.as_ref(),
+                Some(&q_nom),
             );
             self.count(&step);
             if !step.ok {

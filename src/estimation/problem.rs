@@ -362,6 +362,11 @@ pub struct Problem {
     /// Inputs with a Gaussian prior that are not fitted (friction): sampled by
     /// Monte Carlo, their variance propagated.
     pub normal_inputs: Vec<NormalInput>,
+    /// Kinetic energy of the measured post-impact rotation the model does
+    /// not predict (J): `Σ ½ J_a ω_a²` over the measured rates it leaves
+    /// unused (no contact point). Real energy after the impact, so the
+    /// energy balance counts it ([`Problem::energy_balance`]).
+    pub unpredicted_rotation: f64,
 }
 
 /// A uniform input.
@@ -907,6 +912,30 @@ impl Problem {
                 });
             }
         }
+        // Measured rates the model does not predict still carry energy.
+        let mut unpredicted_rotation = 0.0;
+        for (i, v) in case.vehicles.iter().enumerate() {
+            let Some(after) = &v.after else { continue };
+            let rates: Vec<(usize, f64)> = match &after.angular_velocity {
+                AngularVelocity::None => vec![],
+                AngularVelocity::Yaw(m) => vec![(2, m.value)],
+                AngularVelocity::Full(ms) => ms.iter().map(|m| m.value).enumerate().collect(),
+            };
+            for (axis, w) in rates {
+                if model
+                    .unused_reason(i, true, axis, v.body.contact.is_some())
+                    .is_some()
+                {
+                    unpredicted_rotation += 0.5 * v.body.inertia[axis] * w * w;
+                }
+            }
+        }
+        if unpredicted_rotation > 0.0 && model != Model::NtbSame {
+            notes.push(format!(
+                "the measured post-impact rotation the model does not predict carries {:.1} kJ; the energy balance (no kinetic energy gained) counts it",
+                unpredicted_rotation / 1e3
+            ));
+        }
         Ok(Self {
             model,
             bodies: [case.vehicles[0].body, case.vehicles[1].body],
@@ -926,6 +955,7 @@ impl Problem {
             notes,
             uniform,
             normal_inputs,
+            unpredicted_rotation,
         })
     }
 
@@ -1042,12 +1072,15 @@ impl Problem {
     }
 
     /// Kinetic energy before minus after (J), the post-impact rotation
-    /// counted where the model predicts it (a lower bound on what is
-    /// dissipated otherwise): a collision cannot gain energy, so the fit keeps
-    /// it ≥ 0 (`docs/inverse.md`, "Constraints"). `None` for the seed's
-    /// printed `ntb-ratio`, which does not conserve momentum.
+    /// counted where the model predicts it and, where it does not, as
+    /// measured ([`Problem::unpredicted_rotation`]); rotation neither
+    /// predicted nor measured is left out, so this bounds what is dissipated
+    /// from above. A collision cannot gain energy, so the fit keeps it ≥ 0
+    /// (`docs/inverse.md`, "Constraints"). `None` for the seed's printed
+    /// `ntb-ratio`, which does not conserve momentum.
     pub fn energy_balance(&self, s: &State) -> Option<f64> {
-        (self.model != Model::NtbSame).then(|| energy_balance(&self.outcome(s)))
+        (self.model != Model::NtbSame)
+            .then(|| energy_balance(&self.outcome(s)) - self.unpredicted_rotation)
     }
 
     /// Kinetic energy before the impact (J), both vehicles.
