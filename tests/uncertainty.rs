@@ -302,8 +302,9 @@ fn uncertain_inputs_enter_the_fit() {
     );
 }
 
-/// Planar data without |S|: the impulse's elevation and magnitude trade off,
-/// but the speeds do not move: a nuisance, not a failure.
+/// Planar data without |S|: nothing sees the binormal impulse (in the
+/// angular form, elevation and magnitude trade off), but the speeds do not
+/// move: a nuisance, not a failure.
 #[test]
 fn nuisance_direction_keeps_the_answer() {
     let text = std::fs::read_to_string(SEED_CASE).unwrap();
@@ -320,7 +321,11 @@ fn nuisance_direction_keeps_the_answer() {
     assert_ne!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
     assert!(!r.nuisance.is_empty(), "nuisance reported");
     assert!(
-        r.nuisance[0].contains("elevation") || r.nuisance[0].contains("|S|"),
+        // The angular form trades elevation against |S|; the Cartesian one
+        // (docs/inverse.md) leaves the binormal component S_b free.
+        r.nuisance[0].contains("elevation")
+            || r.nuisance[0].contains("|S|")
+            || r.nuisance[0].contains("S_b"),
         "{}",
         r.nuisance[0]
     );
