@@ -7,23 +7,28 @@ mod common;
 
 use common::{Setup, synthetic};
 use precrash::estimation::outer::{self, Local};
+use precrash::estimation::problem::State;
 use precrash::estimation::{Problem, Settings};
 use precrash::rng::SplitMix64;
 
-fn agree(case: &precrash::case::Case, what: &str) {
-    let p = Problem::from_case(case).unwrap();
-    let s = Settings::default();
-    let fast = outer::search(&p, &s);
-    let oracle = outer::search_with(&p, &s, Local::NelderMead);
+/// The answer `fast` of problem `p` is as good as `oracle`'s of `q` (χ² no
+/// higher, speeds within 1 mm/s); returns both states.
+fn same_optimum(
+    p: &Problem,
+    fast: &outer::Search,
+    q: &Problem,
+    oracle: &outer::Search,
+    what: &str,
+) -> (State, State) {
     assert!(fast.inner.ok && oracle.inner.ok, "{what}");
     let (a, b) = (fast.inner.chi2, oracle.inner.chi2);
     assert!(
         a <= b + 1e-6 * (1.0 + b),
-        "{what}: LM search χ² {a} above the oracle's {b}"
+        "{what}: χ² {a} above the oracle's {b}"
     );
     let (sa, sb) = (
         p.state(&fast.outer, fast.inner.q.as_slice()),
-        p.state(&oracle.outer, oracle.inner.q.as_slice()),
+        q.state(&oracle.outer, oracle.inner.q.as_slice()),
     );
     for i in 0..2 {
         assert!(
@@ -33,6 +38,15 @@ fn agree(case: &precrash::case::Case, what: &str) {
             sb.speeds[i]
         );
     }
+    (sa, sb)
+}
+
+fn agree(case: &precrash::case::Case, what: &str) {
+    let p = Problem::from_case(case).unwrap();
+    let s = Settings::default();
+    let fast = outer::search(&p, &s);
+    let oracle = outer::search_with(&p, &s, Local::NelderMead);
+    same_optimum(&p, &fast, &p, &oracle, what);
     assert!(
         fast.counters.evaluations < oracle.counters.evaluations,
         "{what}: {} inner solves against the oracle's {}",
@@ -74,22 +88,7 @@ fn the_cartesian_form_finds_the_angular_optimum() {
         let s = Settings::default();
         let fast = outer::search(&p, &s);
         let oracle = outer::search_with(&angular, &s, Local::NelderMead);
-        assert!(fast.inner.ok && oracle.inner.ok, "{what}");
-        let (a, b) = (fast.inner.chi2, oracle.inner.chi2);
-        assert!(
-            a <= b + 1e-6 * (1.0 + b),
-            "{what}: Cartesian χ² {a} above the angular oracle's {b}"
-        );
-        let sa = p.state(&fast.outer, fast.inner.q.as_slice());
-        let sb = angular.state(&oracle.outer, oracle.inner.q.as_slice());
-        for i in 0..2 {
-            assert!(
-                (sa.speeds[i] - sb.speeds[i]).abs() < 1e-3,
-                "{what}: speed {i} {} vs {}",
-                sa.speeds[i],
-                sb.speeds[i]
-            );
-        }
+        let (sa, sb) = same_optimum(&p, &fast, &angular, &oracle, what);
         assert!(
             (sa.impulse().ntb - sb.impulse().ntb).norm() < 1e-4 * (1.0 + sb.magnitude),
             "{what}: impulse {} vs {}",
