@@ -13,6 +13,7 @@ pub struct Location {
 
 /// A case file that cannot be used.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CaseError {
     /// The file could not be read.
     #[error("{}: cannot read the file: {source}", file.display())]

@@ -18,6 +18,7 @@ use crate::units;
 
 /// Whether the answer can be trusted, and if not, why.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Status {
     /// The fit converged, the unknowns are determined and the model fits.
     Converged,
@@ -66,6 +67,7 @@ impl Status {
 
 /// How a 95 % interval was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum CiMethod {
     /// value ± 1.96 σ (linearised).
     Linear,

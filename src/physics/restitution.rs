@@ -17,6 +17,7 @@ pub use super::vehicle::closing_normal_velocity;
 
 /// Why an impact law gives no impulse.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ImpactLawError {
     /// A contact point is missing: restitution at O is undefined.
     #[error("the impact law needs both vehicles' contact points")]

@@ -35,6 +35,7 @@ pub struct Fitted {
 
 /// Input that cannot be used.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum InputError {
     /// A case file.
     #[error(transparent)]

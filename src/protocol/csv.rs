@@ -30,6 +30,7 @@ use crate::units;
 
 /// A CSV that cannot be used.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CsvError {
     /// The file could not be read.
     #[error("{}: cannot read the file: {source}", file.display())]

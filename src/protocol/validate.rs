@@ -29,6 +29,7 @@ const P_FAIL: f64 = 5.733_031_437_583_9e-7;
 
 /// A check's verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Verdict {
     /// Within 3σ of the expected set.
     Pass,
@@ -51,6 +52,7 @@ impl Verdict {
 
 /// What a check tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum CheckKind {
     /// Mechanics every protocol must obey: sets the exit code.
     Physics,
