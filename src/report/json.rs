@@ -127,10 +127,16 @@ struct Solver {
     iterations: u64,
 }
 
+/// The version of the `reconstruct --json` document, its `schema_version`
+/// key: raised when a key is removed or changes meaning (new keys may be
+/// added within a version).
+pub const SCHEMA_VERSION: u32 = 1;
+
 /// The JSON document of a reconstruction.
 pub fn reconstruction(r: &Reconstruction) -> Value {
     let c = &r.counters;
     json!({
+        "schema_version": SCHEMA_VERSION,
         "name": r.name,
         "model": r.model,
         "ratio": r.ratio,
