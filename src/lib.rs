@@ -44,7 +44,7 @@
 //! - [`report`]: human tables and machine JSON built from a result.
 //!
 //! Sign conventions are stated once, in `docs/conventions.md`.
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod case;
 pub mod estimation;
