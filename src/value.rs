@@ -8,7 +8,7 @@
 /// σ = 0 marks a value known exactly (an exact grade, a protocol's exact
 /// impulse); a measurement read from a case has σ > 0, which the case reader
 /// checks. σ is never negative.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Measured {
     /// The value.
     pub value: f64,

@@ -398,3 +398,21 @@ const EVIDENCE_RUNOUT: &[&str] = &[
     "warnings",
     "warnings[]",
 ];
+
+/// `Reconstruction` serialises itself (serde), in process: the status by
+/// its output name, the numbers as computed. The CLI's document is still
+/// assembled by `report::json` (its keys are the ones checked above).
+#[test]
+fn reconstruction_serialises() {
+    let text = include_str!("../cases/seed-table1.toml");
+    let case = precrash::case::from_str(text, Path::new("seed-table1.toml")).unwrap();
+    let r = precrash::estimation::reconstruct(&case, &precrash::estimation::Settings::default())
+        .unwrap();
+    let v = serde_json::to_value(&r).expect("a Reconstruction serialises");
+    assert_eq!(v["status"], r.status.name());
+    assert_eq!(
+        v["vehicles"][0]["speed"]["value"],
+        r.vehicles[0].speed.value
+    );
+    assert_eq!(v["impulse"].as_array().map(Vec::len), Some(3));
+}

@@ -28,7 +28,7 @@ pub const COLUMNS: [&str; 8] = [
 ];
 
 /// One refitted sample.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Sample {
     /// Sample index.
     pub index: usize,
@@ -41,7 +41,7 @@ pub struct Sample {
 }
 
 /// Percentile summary of one quantity.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Percentiles {
     /// 2.5 %.
     pub p2_5: f64,
@@ -52,7 +52,7 @@ pub struct Percentiles {
 }
 
 /// The Monte Carlo outcome.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MonteCarlo {
     /// Samples drawn.
     pub n: usize,

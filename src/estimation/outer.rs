@@ -21,7 +21,7 @@ use super::problem::{ConstraintKind, InnerConstraint, ParamKind, Problem, State}
 use super::settings::Settings;
 
 /// Effort counters, reported in the JSON `solver` object.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Counters {
     /// Outer cost evaluations (each one inner solve).
     pub evaluations: usize,

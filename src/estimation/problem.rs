@@ -21,7 +21,7 @@ use crate::physics::{CollisionFrame, Impulse, RigidBody, energy, frame, runout};
 use super::model::{self, Model, Outcome};
 
 /// One scalar unknown of the fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum ParamKind {
     /// Pre-impact speed of vehicle i (m/s).
     Speed(usize),
@@ -287,7 +287,7 @@ pub struct Measurement {
 }
 
 /// A measurement the model cannot use, kept with the reason.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Unused {
     /// Human name.
     pub label: String,

@@ -16,7 +16,7 @@ use super::settings::Settings;
 pub const DELTA_CHI2_95: f64 = super::stats::DELTA_CHI2_1_95;
 
 /// What is profiled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Target {
     /// A parameter of the fit.
     Param(ParamKind),
@@ -25,7 +25,7 @@ pub enum Target {
 }
 
 /// A profile.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Profile {
     /// What was profiled.
     pub target: Target,

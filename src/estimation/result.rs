@@ -65,6 +65,25 @@ impl Status {
     }
 }
 
+/// Serialised by its [`Status::name`].
+impl serde::Serialize for Status {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+/// Serialised by its [`CiMethod::name`].
+impl serde::Serialize for CiMethod {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+/// A vector as `[x, y, z]`.
+fn vector3<S: serde::Serializer>(v: &Vector3<f64>, s: S) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(v.as_slice(), s)
+}
+
 /// How a 95 % interval was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
@@ -89,7 +108,7 @@ impl CiMethod {
 }
 
 /// A 95 % interval (SI, radians).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Interval {
     /// Lower end.
     pub lo: f64,
@@ -105,7 +124,7 @@ pub struct Interval {
 }
 
 /// An estimated scalar (SI; headings in radians).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Estimate {
     /// Value.
     pub value: f64,
@@ -145,7 +164,7 @@ fn linear(value: f64, sigma: Option<f64>) -> Vec<Interval> {
 }
 
 /// Per-vehicle estimates and derived quantities.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct VehicleEstimate {
     /// Label.
     pub label: String,
@@ -158,11 +177,12 @@ pub struct VehicleEstimate {
     /// Principal direction of force (deg, body frame).
     pub pdof_deg: f64,
     /// Impulse this vehicle receives, (n, t, b) in N·s.
+    #[serde(serialize_with = "vector3")]
     pub impulse_received: Vector3<f64>,
 }
 
 /// One measurement's fit.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Residual {
     /// Human name.
     pub measurement: String,
@@ -182,7 +202,7 @@ pub struct Residual {
 
 /// A vehicle's run-out as the formulas of `docs/evidence.md` read it from the
 /// evidence alone (σ propagated from every input), beside what the fit gives.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RunoutReading {
     /// Vehicle index.
     pub vehicle: usize,
@@ -201,7 +221,7 @@ pub struct RunoutReading {
 }
 
 /// A reconstruction.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct Reconstruction {
     /// Case name.
     pub name: String,
@@ -216,6 +236,7 @@ pub struct Reconstruction {
     /// Vehicle 1 and 2.
     pub vehicles: [VehicleEstimate; 2],
     /// Impulse on vehicle 2, (n, t, b) in N·s.
+    #[serde(serialize_with = "vector3")]
     pub impulse: Vector3<f64>,
     /// |S| (N·s).
     pub magnitude: Estimate,

@@ -20,7 +20,7 @@ use super::uncertainty::{Linearization, gradient};
 pub type EstimateFn<'a> = &'a dyn Fn(&State) -> f64;
 
 /// One input's row of the table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SensitivityRow {
     /// Case-file key.
     pub key: String,
@@ -35,7 +35,7 @@ pub struct SensitivityRow {
 }
 
 /// The sensitivity table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SensitivityTable {
     /// Column names.
     pub estimates: Vec<String>,
