@@ -7,11 +7,12 @@
 //!   inner block (speeds, |S|), solved exactly as a bounded QP (clarabel);
 //! - [`outer`]: the search over headings and impulse direction (argmin
 //!   Nelder–Mead from deterministic starts);
-//! - [`uncertainty`]: linearised covariance and identifiability at the optimum;
+//! - `uncertainty` (crate-internal): linearised covariance and identifiability
+//!   at the optimum, reported in the [`Reconstruction`];
 //! - [`result`]: the outcome with its [`Status`].
 
 pub mod audit;
-pub mod evidence;
+pub(crate) mod evidence;
 pub mod inner;
 pub mod model;
 pub mod montecarlo;
@@ -21,8 +22,8 @@ pub mod profile;
 pub mod result;
 pub mod sensitivity;
 pub mod settings;
-pub mod stats;
-pub mod uncertainty;
+pub(crate) mod stats;
+pub(crate) mod uncertainty;
 
 pub use problem::Problem;
 pub use result::{Reconstruction, Status};

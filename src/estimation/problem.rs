@@ -233,7 +233,7 @@ pub enum Observable {
 impl Observable {
     /// Whether the prediction is affine in the inner block (speeds, |S|,
     /// decelerations) for fixed outer parameters. The others are closed-form
-    /// functions of affine quantities ([`super::evidence::InnerMaps`]),
+    /// functions of affine quantities (`evidence::InnerMaps`, crate-internal),
     /// linearised by the Gauss–Newton inner solve (`docs/inverse.md`).
     pub fn is_affine(&self) -> bool {
         !matches!(
@@ -1175,7 +1175,7 @@ impl Problem {
     /// written once. The other rows (restitution, run-out, rotation,
     /// departure, energy) are zero with `c` at the measured value, so they do
     /// not count here: the Gauss–Newton inner solve linearises them
-    /// ([`super::evidence::InnerMaps`], `docs/inverse.md`).
+    /// (`evidence::InnerMaps`, crate-internal, `docs/inverse.md`).
     pub fn inner_affine(&self, outer: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
         let k = self.inner.len();
         let zero = vec![0.0; k];
