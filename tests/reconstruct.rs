@@ -234,3 +234,28 @@ fn reconstruction_is_deterministic() {
     let jb = precrash::report::json::reconstruction(&b).to_string();
     assert_eq!(ja, jb);
 }
+
+/// Table 1 with the truck's speed given (its truth, 19.44 m/s): a structure
+/// the search was not tuned on. The answer converges (a polish gaining 10⁻⁹
+/// of χ² is round-off, not an unfinished search) and holds the car's true
+/// speed within 4 of its σ.
+#[test]
+fn table1_with_one_speed_given_converges() {
+    let text = std::fs::read_to_string("cases/seed-table1.toml").unwrap();
+    let text = text.replacen(
+        "speed = { min = 0.0, max = 60.0 }      # m/s, unknown",
+        "speed = 19.44",
+        1,
+    );
+    assert!(text.contains("speed = 19.44"));
+    let case = precrash::case::from_str(&text, std::path::Path::new("t1-known.toml")).unwrap();
+    let r = reconstruct(&case, &Settings::default()).unwrap();
+    assert_eq!(r.status, Status::Converged, "{}", r.status_detail);
+    let car = &r.vehicles[1].speed;
+    let sigma = car.sigma.expect("a σ");
+    assert!(
+        (car.value - 25.0).abs() < 4.0 * sigma,
+        "{} ± {sigma}",
+        car.value
+    );
+}

@@ -352,7 +352,6 @@ pub fn solve(
     // each step an exact KKT solve (Nocedal & Wright §16.5); a point that
     // is feasible with every multiplier ≥ 0 is the optimum (convexity).
     let mut held: Vec<usize> = Vec::new();
-    let best: Option<InnerSolution> = None;
     let mut seen: Vec<Vec<usize>> = Vec::new();
     for _ in 0..ACTIVE_SET_BUDGET {
         let rows: Vec<&Row> = equalities
@@ -437,10 +436,7 @@ pub fn solve(
         }
         cones.push(SecondOrderConeT(3));
     }
-    let fallback = |why: Failure| match &best {
-        Some(b) => b.clone(),
-        None => failed(unscale(&least_squares(&m, &r)), why),
-    };
+    let fallback = |why: Failure| failed(unscale(&least_squares(&m, &r)), why);
     if rows.is_empty() {
         return fallback(Failure::Solver("clarabel: nothing to solve"));
     }
@@ -509,11 +505,7 @@ pub fn solve(
         }
         _ => q,
     };
-    let sol = solution(q, active, active_constraints, true);
-    match best {
-        Some(b) if b.chi2 < sol.chi2 => b,
-        _ => sol,
-    }
+    solution(q, active, active_constraints, true)
 }
 
 #[cfg(test)]

@@ -1021,6 +1021,15 @@ fn levenberg_marquardt(
     None
 }
 
+/// The search has converged when its final polish improves χ² by at most
+/// this fraction of (1 + χ²): Δχ² = 10⁻⁶ moves no estimate by more than
+/// 10⁻³ of its σ, far below anything reported, while the cost's own
+/// round-off (the inner Gauss–Newton solve's tolerance) sits near 10⁻¹³ and
+/// keeps a Nelder–Mead polish from settling below it (found on Table 1 with
+/// the truck's speed given: the polish gained 2·10⁻⁹ and the answer was
+/// called an iteration limit).
+pub const CONVERGED_IMPROVEMENT: f64 = 1e-6;
+
 /// Refinement restarts with smaller simplices, then the outcome at the best point.
 fn polish(
     cost: &OuterCost,
@@ -1039,7 +1048,7 @@ fn polish(
             u = u2;
             c = c2;
         }
-        converged = improvement <= 1e-9 * (1.0 + c.abs());
+        converged = improvement <= CONVERGED_IMPROVEMENT * (1.0 + c.abs());
         steps.iter_mut().for_each(|s| *s *= 0.01);
     }
 
