@@ -24,6 +24,8 @@ fn benches(c: &mut Criterion) {
         bodies: collision.bodies,
         normal: Some(collision.frame.normal_heading),
         decelerations: [f64::NAN; 2],
+        lines: [None; 2],
+        angular_impulses: [[0.0; 2]; 2],
     };
     let frame = collision.frame;
     for (name, m) in [("rigid3d", Model::Rigid3d), ("ntb-ratio", Model::NtbSame)] {

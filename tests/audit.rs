@@ -236,17 +236,22 @@ fn heading_windows_are_angles() {
     );
 }
 
-/// Table 1 measures all six post-impact rates but gives no contact points,
-/// so the model predicts none of them. Their energy is real: by hand,
-/// ½ Σ J ω² = ½ (2325·1.10² + 14636·0.69² + 18119·0.27²) +
-/// ½ (410·0.26² + 1654·1.82² + 1576·4.00²) = 5 551.162 + 15 361.213 =
-/// 20 912.375 J, and the energy balance the audit checks counts it.
+/// Table 1 in the seed's separate-ratio variant treats the truck as planar
+/// (the road takes the binormal reaction), so the model predicts neither
+/// its roll nor its pitch rate, measured at −1.10 and 0.69 rad/s. Their
+/// energy is real: by hand, ½ (2325·1.10² + 14636·0.69²) = ½ (2813.25 +
+/// 6968.1996) = 4 890.7248 J, and the energy balance the audit checks counts
+/// it beside the rotation the fitted lines of action predict.
 #[test]
 fn measured_rotation_the_model_does_not_predict_counts_in_the_energy() {
-    let case = case::read(Path::new("cases/seed-table1.toml")).unwrap();
+    let text = std::fs::read_to_string("cases/seed-table1.toml")
+        .unwrap()
+        .replace("model = \"rigid3d\"", "model = \"ntb-ratio\"")
+        .replace("[impact]\n", "[impact]\nratio = \"separate\"\n");
+    let case = case::from_str(&text, Path::new("separate.toml")).unwrap();
     let p = Problem::from_case(&case).unwrap();
     assert!(
-        (p.unpredicted_rotation - 20_912.375_15).abs() < 1e-6,
+        (p.unpredicted_rotation - 4_890.724_8).abs() < 1e-6,
         "{}",
         p.unpredicted_rotation
     );
@@ -260,15 +265,25 @@ fn measured_rotation_the_model_does_not_predict_counts_in_the_energy() {
     let after: f64 = (0..2)
         .map(|i| kinetic(s.bodies[i].mass, o.after[i].motion.velocity))
         .sum();
+    // The predicted rates: the truck's yaw, the car's three.
+    let predicted: f64 = (0..2)
+        .map(|i| {
+            (0..3)
+                .map(|a| o.after[i].rates[a].map_or(0.0, |w| 0.5 * s.bodies[i].inertia[a] * w * w))
+                .sum::<f64>()
+        })
+        .sum();
+    assert!(o.after[0].rates[0].is_none() && o.after[0].rates[2].is_some());
+    assert!(o.after[1].rates.iter().all(Option::is_some));
     let balance = p.energy_balance(&s).unwrap();
+    let by_hand = before - after - predicted - 4_890.724_8;
     assert!(
-        (balance - (before - after - 20_912.375_15)).abs() < 1e-6 * before,
-        "{balance} vs {}",
-        before - after - 20_912.375_15
+        (balance - by_hand).abs() < 1e-6 * before,
+        "{balance} vs {by_hand}"
     );
     let r = reconstruct(&case, &Settings::default()).unwrap();
     assert!(
-        r.warnings.iter().any(|w| w.contains("20.9 kJ")),
+        r.warnings.iter().any(|w| w.contains("4.9 kJ")),
         "{:?}",
         r.warnings
     );

@@ -139,12 +139,18 @@ fn seed_report_has_every_section_and_figure() {
     ] {
         assert!(sketch.contains(label), "sketch label {label:?}");
     }
-    // Table 1 gives no length, width or contact point: the sketch says so.
+    // Table 1 gives no length, width or contact point: the sketch says so,
+    // and places the CGs across the lines of action fitted from the rotations.
     assert!(sketch.contains("NOMINAL outline 4.5 m × 1.8 m"));
-    assert!(sketch.contains("SCHEMATIC placement"));
+    assert_eq!(
+        sketch
+            .matches("placed across its fitted line of action")
+            .count(),
+        2
+    );
     // The residual chart: one bar per used measurement (all within 2 σ, blue).
     let residuals = svg_with_class(html, "chart residuals");
-    assert_eq!(residuals.matches("fill=\"#1F5FA8\"").count(), 7);
+    assert_eq!(residuals.matches("fill=\"#1F5FA8\"").count(), 13);
     let local = svg_with_class(html, "chart profile");
     assert!(local.contains("68.3 %") && local.contains("95 %"));
     assert!(local.matches("<circle").count() >= 30, "the local refits");

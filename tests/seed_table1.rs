@@ -39,9 +39,10 @@ fn speeds_within_one_percent_and_three_sigma() {
     // Truck heading from the direction of the momentum exchange (hand value −16.85°).
     let h = r.vehicles[0].heading.value.to_degrees();
     assert!((h + 16.85).abs() < 0.1, "truck heading {h}");
-    // The angular velocities are kept but unused: the table gives no contact points.
-    assert_eq!(r.unused.len(), 6);
-    assert_eq!(r.dof, 1);
+    // The table gives no contact points: the angular velocities fit the
+    // lines of action (two unknowns per vehicle), so all 13 are used.
+    assert!(r.unused.is_empty(), "{:?}", r.unused);
+    assert_eq!(r.dof, 3);
     // Momentum is exchanged, not created: |S| agrees with the protocol.
     assert!((r.magnitude.value - 35_300.0).abs() < 100.0);
 }
@@ -85,14 +86,18 @@ fn json_has_the_documented_keys() {
         assert!(j[k]["value"].is_f64() && j[k]["sigma"].is_f64(), "{k}");
     }
     assert!(j["chi2"].is_f64());
-    assert_eq!(j["dof"], 1);
+    assert_eq!(j["dof"], 3);
     let res = j["residuals"].as_array().unwrap();
-    assert_eq!(res.len(), 7);
+    assert_eq!(res.len(), 13);
     for r in res {
         for k in ["measurement", "measured", "predicted", "normalized"] {
             assert!(!r[k].is_null(), "residual.{k}");
         }
     }
-    assert_eq!(j["unused"].as_array().unwrap().len(), 6);
+    assert_eq!(j["unused"].as_array().unwrap().len(), 0);
+    let lines = j["lines_of_action"].as_array().unwrap();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(lines[0]["form"], "full");
+    assert!(lines[1]["plan_offset"]["value"].is_f64());
     assert!(j["solver"]["qp_solves"].is_u64());
 }

@@ -316,6 +316,12 @@ fn nuisance_direction_keeps_the_answer() {
             "velocity = [-6.33, 1.09, -1.04]",
             "velocity = [-6.33, 1.09]",
         );
+    // Without the rates: with them the fitted lines of action see S_b.
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("angular_velocity"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     let case = precrash::case::from_str(&text, std::path::Path::new("planar.toml")).unwrap();
     let r = reconstruct(&case, &Settings::default()).unwrap();
     assert_ne!(r.status, Status::NotIdentifiable, "{}", r.status_detail);

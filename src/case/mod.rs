@@ -240,10 +240,26 @@ pub struct Vehicle {
     pub after: Option<After>,
     /// Scene, recorder and crush evidence (`docs/evidence.md`).
     pub evidence: Evidence,
-    /// Overall length of the outline (m), where given; for the report's sketch only.
+    /// A box the contact point lies in (body frame, from the CG), where
+    /// `contact = { min, max }`; `body.contact` is then `None` and the line
+    /// of action is fitted from the rotations.
+    pub contact_bounds: Option<ContactBounds>,
+    /// Overall length of the outline (m), where given; for the report's
+    /// sketch, and, without a contact point, a bound on the line of action
+    /// (the outline taken centred on the CG).
     pub length: Option<f64>,
-    /// Overall width of the outline (m), where given; for the report's sketch only.
+    /// Overall width of the outline (m), where given; as `length`.
     pub width: Option<f64>,
+}
+
+/// `contact = { min = [x, y, z], max = [x, y, z] }`: a box in the body frame
+/// (m, from the CG) that holds the contact point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactBounds {
+    /// Lower corner.
+    pub min: Vector3<f64>,
+    /// Upper corner.
+    pub max: Vector3<f64>,
 }
 
 /// Scene, event-data-recorder and crush evidence of one vehicle

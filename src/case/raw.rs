@@ -146,9 +146,12 @@ pub struct RawVehicle {
     /// Degrees: a number or `{ min, max }`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading: Option<Value>,
-    /// `[x, y, z]`, m, body frame, relative to the CG; each a number or an uncertain input.
+    /// `[x, y, z]`, m, body frame, relative to the CG; each a number or an
+    /// uncertain input; or `{ min = [x, y, z], max = [x, y, z] }`, a box the
+    /// contact point lies in (the line of action is then fitted from the
+    /// rotations, `docs/inverse.md`, "Line of action from the rotations").
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub contact: Option<Vec<Value>>,
+    pub contact: Option<Value>,
     /// Post-impact measurements.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub after: Option<RawAfter>,
@@ -272,7 +275,7 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["impact", "theta" | "theta_b"] => NUMBER,
         ["impact", "ratio"] => STRING,
         ["vehicles", "label"] => STRING,
-        ["vehicles", "inertia" | "contact"] => "an array",
+        ["vehicles", "inertia"] => "an array",
         ["vehicles", "after" | "runout" | "edr"] => TABLE,
         ["vehicles", "length" | "width"] => NUMBER,
         ["vehicles", "after", "frame"] => STRING,

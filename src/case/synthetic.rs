@@ -95,7 +95,7 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
             contact: v
                 .body
                 .contact
-                .map(|c| c.iter().map(|x| Value::Float(*x)).collect()),
+                .map(|c| Value::Array(c.iter().map(|x| Value::Float(*x)).collect())),
             after: Some(RawAfter {
                 frame: Some("body".into()),
                 velocity: Some(velocity),

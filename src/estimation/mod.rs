@@ -41,7 +41,7 @@ pub use outer::Counters;
 pub use problem::ParamKind;
 use problem::Problem;
 pub use profile::{Profile, Target};
-pub use result::{Reconstruction, Status};
+pub use result::{LineOfActionEstimate, Reconstruction, Status};
 pub use sensitivity::{SensitivityRow, SensitivityTable};
 pub use settings::Settings;
 

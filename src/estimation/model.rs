@@ -7,11 +7,11 @@
 
 use nalgebra::Vector3;
 
-use super::problem::State;
+use super::problem::{LineForm, State};
 use crate::case::{ModelKind, RatioMode};
 use crate::physics::ntb_ratio::{self, NtbImpulse};
 use crate::physics::rigid3d::{self, impulse_sign};
-use crate::physics::{CollisionFrame, Motion, RigidBody, frame};
+use crate::physics::{CollisionFrame, Impulse, Motion, RigidBody, frame};
 
 /// The forward model of a fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -210,8 +210,89 @@ pub fn planar_apply(
     }
 }
 
+/// The frame that turns with the impulse for a fitted line of action
+/// (`docs/inverse.md`, "Line of action from the rotations"): for the unit
+/// direction `u` of the impulse a vehicle receives (body frame), `e₁` is
+/// horizontal and perpendicular to `u` (`ẑ × u`, normalised; body x where
+/// `u` is vertical) and `e₂ = u × e₁`, so that `(e₁, e₂, u)` is
+/// right-handed. `L = P e₁ + Q e₂` is then every angular impulse `r × S`
+/// of a point impulse, and the CG's foot on the line is
+/// `(P e₂ − Q e₁)/|S|`.
+pub fn line_basis(u: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let h = u.x.hypot(u.y);
+    let e1 = if h > 1e-12 {
+        Vector3::new(-u.y / h, u.x / h, 0.0)
+    } else {
+        Vector3::x()
+    };
+    (e1, u.cross(&e1))
+}
+
+/// The unit direction of the impulse vehicle `i` receives at state `s`,
+/// body frame, as `model` applies it (the separate-ratio variant gives
+/// vehicle 1 the planar part only; the planar model has no binormal); from
+/// the direction angles alone, so it is defined at |S| = 0 too. `None`
+/// where that direction vanishes.
+pub fn received_direction(
+    model: Model,
+    f: &CollisionFrame,
+    s: &State,
+    i: usize,
+) -> Option<Vector3<f64>> {
+    let mut ntb = Impulse::from_angles(1.0, s.azimuth, s.elevation).ntb;
+    if model == Model::Planar {
+        ntb.z = 0.0;
+    }
+    let mut g = f.to_ground(&ntb) * impulse_sign(i);
+    if model == Model::NtbSeparate && i == 0 {
+        g.z = 0.0;
+    }
+    let n = g.norm();
+    (n > 1e-12).then(|| frame::to_body(s.headings[i], &(g / n)))
+}
+
+/// The rotation of each vehicle whose line of action is fitted
+/// ([`State::lines`]): `ω' = ω + J⁻¹ L` with `L` from the angular-impulse
+/// unknowns, yaw alone for [`LineForm::Yaw`] (`docs/inverse.md`, "Line of
+/// action from the rotations").
+fn apply_lines(model: Model, f: &CollisionFrame, s: &State, o: &mut Outcome) {
+    for i in 0..2 {
+        let Some(form) = s.lines[i] else { continue };
+        let b = &s.bodies[i];
+        if b.fixed || b.contact.is_some() {
+            continue;
+        }
+        let w0 = o.before[i].angular_velocity.unwrap_or_default();
+        let [p, q] = s.angular_impulses[i];
+        match form {
+            LineForm::Yaw => {
+                o.after[i].rates = [None, None, Some(w0.z + p / b.inertia.z)];
+            }
+            LineForm::Full => {
+                let Some(u) = received_direction(model, f, s, i) else {
+                    continue;
+                };
+                let (e1, e2) = line_basis(&u);
+                let l = e1 * p + e2 * q;
+                let w = w0 + l.component_div(&b.inertia);
+                o.after[i].motion.angular_velocity = Some(w);
+                o.after[i].rates = [Some(w.x), Some(w.y), Some(w.z)];
+            }
+        }
+    }
+}
+
 /// Evaluates `model` at state `s`.
 pub fn evaluate(model: Model, f: CollisionFrame, s: &State) -> Outcome {
+    let mut o = evaluate_points(model, f, s);
+    if s.lines.iter().any(Option::is_some) {
+        apply_lines(model, &f, s, &mut o);
+    }
+    o
+}
+
+/// [`evaluate`] with the rotations of known contact points only.
+fn evaluate_points(model: Model, f: CollisionFrame, s: &State) -> Outcome {
     let bodies = &s.bodies;
     let before = [0, 1].map(|i| Motion::translating(s.speeds[i], s.headings[i]));
     match model {

@@ -237,6 +237,19 @@ impl OuterCost<'_> {
         constraints: &[InnerConstraint],
         energy: bool,
     ) -> InnerSolution {
+        self.gauss_newton_from(outer, a, c, constraints, energy, None)
+    }
+
+    /// [`Self::gauss_newton`] from `start` where given (an admissible point).
+    fn gauss_newton_from(
+        &self,
+        outer: &[f64],
+        a: &DMatrix<f64>,
+        c: &DVector<f64>,
+        constraints: &[InnerConstraint],
+        energy: bool,
+        start: Option<DVector<f64>>,
+    ) -> InnerSolution {
         let p = &self.problem;
         let k = p.inner.len();
         let maps = InnerMaps::new(p, outer);
@@ -276,14 +289,17 @@ impl OuterCost<'_> {
             n + k,
             self.sigma.iter().copied().chain(spread.iter().copied()),
         );
-        let warm = self.last.borrow().as_ref().and_then(|(o, q)| {
-            let near = p.outer.iter().zip(o).zip(outer).all(|((b, x0), x)| {
-                let range = b.upper - b.lower;
-                range <= 0.0 || (x - x0).abs() <= 0.02 * range
-            });
-            near.then(|| q.clone())
+        let from_rest = start.is_some();
+        let warm = start.or_else(|| {
+            self.last.borrow().as_ref().and_then(|(o, q)| {
+                let near = p.outer.iter().zip(o).zip(outer).all(|((b, x0), x)| {
+                    let range = b.upper - b.lower;
+                    range <= 0.0 || (x - x0).abs() <= 0.02 * range
+                });
+                near.then(|| q.clone())
+            })
         });
-        let warm_started = warm.is_some();
+        let warm_started = warm.is_some() && !from_rest;
         let mut sol = match warm {
             Some(q) => InnerSolution {
                 q,
@@ -416,6 +432,29 @@ impl OuterCost<'_> {
             if warm_started {
                 self.last.borrow_mut().take();
                 return self.gauss_newton(outer, a, c, constraints, energy);
+            }
+            // The SQP can stall outside the energy constraint far from the
+            // data (found on Table 1's θ profile at φ = 85°, with the lines
+            // of action fitted). Without any impulse nothing changes and no
+            // energy is gained: from there, where the rows allow it, every
+            // step stays admissible.
+            if !from_rest {
+                let mut rest = sol.q.clone();
+                for (j, q) in p.inner.iter().enumerate() {
+                    if matches!(
+                        q.kind,
+                        ParamKind::Magnitude
+                            | ParamKind::Impulse(_)
+                            | ParamKind::AngularImpulse(..)
+                    ) {
+                        rest[j] = 0.0f64.clamp(q.lower, q.upper);
+                    }
+                }
+                if inner::feasible(&rest, &p.inner, constraints, self.cone.as_ref())
+                    && (!energy || balance(&rest) >= -tol(&rest))
+                {
+                    return self.gauss_newton_from(outer, a, c, constraints, energy, Some(rest));
+                }
             }
             sol.ok = false;
             sol.failure = Some(inner::Failure::Infeasible);

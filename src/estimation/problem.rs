@@ -48,6 +48,14 @@ pub enum ParamKind {
     /// Run-out deceleration of vehicle i (m/s²), an uncertain input
     /// (`docs/evidence.md`).
     Deceleration(usize),
+    /// Component k of vehicle i's angular impulse `L = r × S` about its CG
+    /// (N·m·s, body frame), where the contact point is not given and the
+    /// line of action is fitted from the rotations (`docs/inverse.md`,
+    /// "Line of action from the rotations"): with [`LineForm::Full`], k = 0
+    /// and 1 are the components on `e₁`, `e₂` of the frame that turns with
+    /// S ([`super::model::line_basis`]); with [`LineForm::Yaw`], k = 0 is
+    /// `L_z`.
+    AngularImpulse(usize, usize),
 }
 
 impl ParamKind {
@@ -64,6 +72,7 @@ impl ParamKind {
             ParamKind::Contact(..) => (1.0, "m"),
             ParamKind::Normal => (180.0 / std::f64::consts::PI, "deg"),
             ParamKind::Deceleration(_) => (1.0, "m/s²"),
+            ParamKind::AngularImpulse(..) => (1.0, "N·m·s"),
         }
     }
 }
@@ -101,6 +110,103 @@ pub struct State {
     pub normal: Option<f64>,
     /// Run-out deceleration of each vehicle (m/s²); NaN where no run-out is given.
     pub decelerations: [f64; 2],
+    /// How each vehicle's rotation is predicted without its contact point:
+    /// the line of action fitted from the rotations, or `None`.
+    pub lines: [Option<LineForm>; 2],
+    /// The angular-impulse unknowns of each vehicle's line of action
+    /// ([`ParamKind::AngularImpulse`]; N·m·s); 0 where unused.
+    pub angular_impulses: [[f64; 2]; 2],
+}
+
+/// A vehicle's fitted line of action at a state ([`Problem::fitted_line`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FittedLine {
+    /// The form it was fitted in.
+    pub form: LineForm,
+    /// The impulse the vehicle receives, body frame (N·s).
+    pub impulse_body: nalgebra::Vector3<f64>,
+    /// `L = r × S` about the CG, body frame (N·m·s); only `z` with [`LineForm::Yaw`].
+    pub angular_impulse: nalgebra::Vector3<f64>,
+    /// Signed distance of the plan-view line from the CG (m), positive to
+    /// the left of S; `None` for a vertical impulse.
+    pub plan_offset: Option<f64>,
+    /// The CG's foot on the 3-D line (m, body frame), with [`LineForm::Full`].
+    pub foot: Option<nalgebra::Vector3<f64>>,
+}
+
+/// How a vehicle's rotation is predicted where its contact point is not
+/// given: a point impulse changes `J ω` by `L = r × S`, `L ⊥ S`, which fixes
+/// the line of action (`docs/inverse.md`, "Line of action from the rotations").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum LineForm {
+    /// The yaw rate alone (or the planar model): `L_z` is one unknown, the
+    /// plan-view line at `L_z/|S_h|` from the CG.
+    Yaw,
+    /// Roll, pitch and yaw: `L` in the plane perpendicular to S, two
+    /// unknowns; the third rate tests the point impulse and turns S.
+    Full,
+}
+
+impl LineForm {
+    /// Number of angular-impulse unknowns.
+    pub fn unknowns(&self) -> usize {
+        match self {
+            LineForm::Yaw => 1,
+            LineForm::Full => 2,
+        }
+    }
+
+    /// Name for output.
+    pub fn name(&self) -> &'static str {
+        match self {
+            LineForm::Yaw => "yaw",
+            LineForm::Full => "full",
+        }
+    }
+}
+
+/// Where a fitted line of action may lie (body frame, from the CG).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LineRegion {
+    /// `contact = { min, max }`: the line crosses this box.
+    Box {
+        /// Lower corner (m).
+        min: nalgebra::Vector3<f64>,
+        /// Upper corner (m).
+        max: nalgebra::Vector3<f64>,
+    },
+    /// `length` and `width` without a contact point: the plan-view line
+    /// crosses the outline, taken centred on the CG.
+    Outline {
+        /// Overall length (m).
+        length: f64,
+        /// Overall width (m).
+        width: f64,
+    },
+}
+
+impl LineRegion {
+    /// The corners of the region; the outline's at the CG's height (its
+    /// height is unbounded, so only its plan view bounds the line).
+    pub fn corners(&self) -> Vec<nalgebra::Vector3<f64>> {
+        match *self {
+            LineRegion::Box { min, max } => (0..8)
+                .map(|k| {
+                    nalgebra::Vector3::new(
+                        if k & 1 == 0 { min.x } else { max.x },
+                        if k & 2 == 0 { min.y } else { max.y },
+                        if k & 4 == 0 { min.z } else { max.z },
+                    )
+                })
+                .collect(),
+            LineRegion::Outline { length, width } => {
+                [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                    .iter()
+                    .map(|(a, b)| nalgebra::Vector3::new(a * 0.5 * length, b * 0.5 * width, 0.0))
+                    .collect()
+            }
+        }
+    }
 }
 
 impl State {
@@ -118,6 +224,7 @@ impl State {
             ParamKind::Contact(i, a) => self.bodies[i].contact.map_or(f64::NAN, |c| c[a]),
             ParamKind::Normal => self.normal.unwrap_or(f64::NAN),
             ParamKind::Deceleration(i) => self.decelerations[i],
+            ParamKind::AngularImpulse(i, k) => self.angular_impulses[i][k],
         }
     }
 
@@ -149,6 +256,7 @@ impl State {
                 }
             }
             ParamKind::Deceleration(i) => self.decelerations[i] = v,
+            ParamKind::AngularImpulse(i, k) => self.angular_impulses[i][k] = v,
         }
     }
 
@@ -333,6 +441,14 @@ pub enum ConstraintKind {
     /// Planar: the friction cap between the vehicles, `±S_t ≤ μ S_n`
     /// (`[impact] friction`; the cone of the 3-D models is two rows in the plane).
     FrictionCap(f64),
+    /// Row `row` of [`Problem::line_region_rows`]: vehicle `vehicle`'s
+    /// fitted line of action crosses its region (a box or the outline).
+    LineRegion {
+        /// Vehicle index.
+        vehicle: usize,
+        /// Row index.
+        row: usize,
+    },
 }
 
 /// The assembled inverse problem.
@@ -363,6 +479,9 @@ pub struct Problem {
     /// Planar model: bounds on μ/μ₀ (`[impact] impulse_ratio_of_critical`,
     /// default `[0, 1]`); `None` for the other models or without contact points.
     pub critical_bounds: Option<(f64, f64)>,
+    /// Where each vehicle's fitted line of action may lie (`contact = { min,
+    /// max }`, or the outline), where its line of action is fitted.
+    pub line_regions: [Option<LineRegion>; 2],
     /// Whether the impulse is unknown in Cartesian components
     /// ([`ParamKind::Impulse`], inner) rather than as |S| (inner) with the
     /// direction φ, ψ (outer): `rigid3d` and the separate-ratio variant
@@ -481,6 +600,68 @@ fn energy_balance(o: &Outcome) -> f64 {
 
 const ROT_AXES: [&str; 3] = ["roll rate", "pitch rate", "yaw rate"];
 
+/// `c_P P + c_Q Q + c_S |S_i|` of a region row ([`Problem::line_region_rows`]).
+fn line_row_value(p: &Problem, s: &State, i: usize, c: &[f64; 3]) -> f64 {
+    let [a, b] = s.angular_impulses[i];
+    c[0] * a + c[1] * b + c[2] * p.outcome(s).received[i].norm()
+}
+
+/// The convex hull of points in the plane, counter-clockwise, without
+/// collinear points (Andrew's monotone chain).
+fn convex_hull(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// Whether vehicle `i`'s line of action is fitted from its rotations, and in
+/// which form: without a contact point (a box of `contact = { min, max }`
+/// at most), with measured rates or a rotation to rest the model can
+/// predict from a point impulse; all three rates give [`LineForm::Full`],
+/// the yaw rate alone (or the planar model) [`LineForm::Yaw`]. The seed's
+/// printed `ntb-ratio` predicts its rates from the CG coordinates by eqs.
+/// (10)–(11) and has none.
+fn line_form(model: Model, v: &crate::case::Vehicle, i: usize) -> Option<LineForm> {
+    if v.body.fixed || v.body.contact.is_some() || model == Model::NtbSame {
+        return None;
+    }
+    let predicts = |axis: usize| model.unused_reason(i, true, axis, true).is_none();
+    let rates = v.after.as_ref().map(|a| &a.angular_velocity);
+    let rotation = v.evidence.runout.is_some_and(|r| r.rotation.is_some());
+    match rates {
+        Some(AngularVelocity::Full(_)) if (0..3).all(predicts) => Some(LineForm::Full),
+        Some(AngularVelocity::Full(_) | AngularVelocity::Yaw(_)) if predicts(2) => {
+            Some(LineForm::Yaw)
+        }
+        _ if rotation && predicts(2) => Some(LineForm::Yaw),
+        _ => None,
+    }
+}
+
 impl Problem {
     /// Assembles the inverse problem of `case`, in the parameterisation
     /// that suits it (`docs/inverse.md`, "Parameterisation").
@@ -535,6 +716,8 @@ impl Problem {
             bodies: [case.vehicles[0].body, case.vehicles[1].body],
             normal: case.impact.normal,
             decelerations: [f64::NAN; 2],
+            lines: [None; 2],
+            angular_impulses: [[0.0; 2]; 2],
         };
         let mut outer = Vec::new();
         let mut inner = Vec::new();
@@ -559,11 +742,29 @@ impl Problem {
                 }
             }
         }
+        // Without a contact point the measured rotations still fix the line
+        // of action (`docs/inverse.md`, "Line of action from the rotations").
+        fixed.lines = std::array::from_fn(|i| line_form(model, &case.vehicles[i], i));
+        let line_regions: [Option<LineRegion>; 2] = std::array::from_fn(|i| {
+            let v = &case.vehicles[i];
+            fixed.lines[i]?;
+            match (v.contact_bounds, v.length, v.width) {
+                (Some(b), ..) => Some(LineRegion::Box {
+                    min: b.min,
+                    max: b.max,
+                }),
+                (None, Some(length), Some(width)) => Some(LineRegion::Outline { length, width }),
+                _ => None,
+            }
+        });
         // Linear in the impulse components (rigid3d, the separate-ratio
         // variant) unless |S| is given exactly, which is a sphere, not a
-        // convex set: then |S| is fixed and the direction searched.
+        // convex set: then |S| is fixed and the direction searched. A fitted
+        // line of action needs the direction outer: `L ⊥ S` is bilinear in
+        // Cartesian components, linear in the frame that turns with S.
         let cartesian = model.linear_in_impulse()
-            && !matches!(case.impact.impulse, Some(ImpulseMagnitude::Known(_)));
+            && !matches!(case.impact.impulse, Some(ImpulseMagnitude::Known(_)))
+            && fixed.lines.iter().all(Option::is_none);
         if !cartesian {
             outer.extend(angle_params(model));
         }
@@ -612,6 +813,16 @@ impl Problem {
                 }
             }
         }
+        for (i, form) in fixed.lines.iter().enumerate() {
+            for k in 0..form.map_or(0, |f| f.unknowns()) {
+                inner.push(Param {
+                    kind: ParamKind::AngularImpulse(i, k),
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    scan: true,
+                });
+            }
+        }
         for (i, v) in case.vehicles.iter().enumerate() {
             let key = format!("vehicles[{i}].after");
             if v.body.fixed {
@@ -624,7 +835,8 @@ impl Problem {
                     "missing; expected the post-impact velocity ([vehicles.after]) or scene evidence (runout, departure, edr, ees) for reconstruct",
                 ));
             }
-            let has_contact = v.body.contact.is_some();
+            // A fitted line of action predicts the rotation as a contact point does.
+            let has_contact = v.body.contact.is_some() || fixed.lines[i].is_some();
             let mut add = |observable: Observable,
                            m: &Measured,
                            label: String,
@@ -780,12 +992,18 @@ impl Problem {
                 .collect::<Vec<_>>()
                 .join(" + ");
             let label = "energy dissipated (crush)".to_string();
-            let contacts = case.vehicles.iter().all(|v| v.body.knows_contact());
+            // The rotational energy after the impact: known contact points,
+            // or lines of action that predict every rate the model has.
+            let contacts = (0..2).all(|i| {
+                case.vehicles[i].body.knows_contact()
+                    || fixed.lines[i] == Some(LineForm::Full)
+                    || (model == Model::Planar && fixed.lines[i].is_some())
+            });
             let reason = if energies.len() < movable {
                 Some("the energy dissipated is the sum of both vehicles' deformation energies: give ees or deformation_energy for both".to_string())
             } else if !contacts {
                 Some(
-                    "the rotational energy after the impact needs both vehicles' contact points"
+                    "the rotational energy after the impact needs both vehicles' contact points, or all three rates of a vehicle without one"
                         .to_string(),
                 )
             } else if !matches!(model, Model::Rigid3d | Model::Planar) {
@@ -982,7 +1200,12 @@ impl Problem {
             };
             for (axis, w) in rates {
                 if model
-                    .unused_reason(i, true, axis, v.body.contact.is_some())
+                    .unused_reason(
+                        i,
+                        true,
+                        axis,
+                        v.body.contact.is_some() || fixed.lines[i].is_some(),
+                    )
                     .is_some()
                 {
                     unpredicted_rotation += 0.5 * v.body.inertia[axis] * w * w;
@@ -1011,6 +1234,7 @@ impl Problem {
             restitution_bounds,
             critical_bounds,
             friction: case.impact.friction,
+            line_regions,
             cartesian,
             notes,
             uniform,
@@ -1160,6 +1384,36 @@ impl Problem {
         (0..2)
             .map(|i| 0.5 * s.bodies[i].mass * s.speeds[i] * s.speeds[i])
             .sum()
+    }
+
+    /// Vehicle `i`'s fitted line of action at state `s`, where it is
+    /// fitted ([`State::lines`]): the impulse it receives and the angular
+    /// impulse `L` about its CG (body frame), with the CG's foot on the 3-D
+    /// line `S × L/|S|²` ([`LineForm::Full`]) and the plan-view line's
+    /// signed distance from the CG `L_z/|S_h|`, positive to the left of S
+    /// (as `validate` reports it, `docs/validate.md`).
+    pub fn fitted_line(&self, s: &State, i: usize) -> Option<FittedLine> {
+        let form = s.lines[i]?;
+        let f = self.frame(s);
+        let received = frame::to_body(s.headings[i], &self.outcome(s).received[i]);
+        let [p, q] = s.angular_impulses[i];
+        let l = match form {
+            LineForm::Yaw => nalgebra::Vector3::new(f64::NAN, f64::NAN, p),
+            LineForm::Full => {
+                let u = model::received_direction(self.model, &f, s, i)?;
+                let (e1, e2) = model::line_basis(&u);
+                e1 * p + e2 * q
+            }
+        };
+        let sh = received.x.hypot(received.y);
+        let s2 = received.norm_squared();
+        Some(FittedLine {
+            form,
+            impulse_body: received,
+            angular_impulse: l,
+            plan_offset: (sh > 0.0).then(|| l.z / sh),
+            foot: (form == LineForm::Full && s2 > 0.0).then(|| received.cross(&l) / s2),
+        })
     }
 
     /// Restitution at O, `e = −w'/w`, where defined.
@@ -1321,6 +1575,9 @@ impl Problem {
     /// given as a number, `w ≤ 0` and the equality `w' + e w = 0`.
     pub fn inner_constraints(&self, outer: &[f64]) -> Vec<(ConstraintKind, InnerConstraint)> {
         let mut rows = self.restitution_rows(outer);
+        if self.line_regions.iter().any(Option::is_some) {
+            rows.extend(self.line_rows(outer));
+        }
         if self.critical_bounds.is_some() {
             let planar = self.critical_rows(outer, &rows);
             rows.extend(planar);
@@ -1341,6 +1598,108 @@ impl Problem {
                         ),
                         g: &g * side - &gn * mu,
                         h: -(side * c - mu * cn),
+                        equality: false,
+                    },
+                ));
+            }
+        }
+        rows
+    }
+
+    /// The rows that keep vehicle `i`'s fitted line of action within its
+    /// region ([`LineRegion`]), as coefficients `(c_P, c_Q, c_S)` of
+    /// `c_P P + c_Q Q + c_S |S_i| ≤ 0` over its angular-impulse unknowns
+    /// (P, Q; `L_z` and 0 for [`LineForm::Yaw`]) and the magnitude of the
+    /// impulse it receives (`docs/inverse.md`, "Line of action from the
+    /// rotations"). They depend on the impulse direction only, so for fixed
+    /// outer parameters they are linear rows of the inner block.
+    ///
+    /// With `L = r × S`, `S = |S| u`, a point r lies on the line where its
+    /// part across S, `(a, b) = (r·e₁, r·e₂)`, is `(−Q, P)/|S|`
+    /// ([`super::model::line_basis`]). The line crosses the region where
+    /// that point lies in the region's projection along u: a convex polygon
+    /// for a box (the hull of its eight corners), a strip `a ∈ [a_min,
+    /// a_max]` for the outline, whose height is unbounded. In plan view
+    /// (yaw form) `L_z = |S| r·w` with `w = (u_y, −u_x, 0)`, so `L_z/|S|`
+    /// lies between the corners' least and greatest `c·w`.
+    pub fn line_region_rows(&self, s: &State, i: usize) -> Vec<[f64; 3]> {
+        let (Some(form), Some(region)) = (s.lines[i], self.line_regions[i]) else {
+            return vec![];
+        };
+        let f = self.frame(s);
+        let Some(u) = model::received_direction(self.model, &f, s, i) else {
+            return vec![];
+        };
+        let corners = match region {
+            // A box thinner than 1 mm is widened to 1 mm, so that its
+            // projection has an interior for every direction.
+            LineRegion::Box { min, max } => {
+                let pad = (nalgebra::Vector3::repeat(1e-3) - (max - min)).map(|d| 0.5 * d.max(0.0));
+                LineRegion::Box {
+                    min: min - pad,
+                    max: max + pad,
+                }
+                .corners()
+            }
+            outline => outline.corners(),
+        };
+        let range = |w: &nalgebra::Vector3<f64>| {
+            corners
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+                    let x = c.dot(w);
+                    (lo.min(x), hi.max(x))
+                })
+        };
+        match (form, region) {
+            (LineForm::Yaw, _) => {
+                let (lo, hi) = range(&nalgebra::Vector3::new(u.y, -u.x, 0.0));
+                vec![[1.0, 0.0, -hi], [-1.0, 0.0, lo]]
+            }
+            (LineForm::Full, LineRegion::Outline { .. }) => {
+                let (e1, _) = model::line_basis(&u);
+                let (lo, hi) = range(&e1);
+                // a = −Q/|S| ∈ [lo, hi].
+                vec![[0.0, -1.0, -hi], [0.0, 1.0, lo]]
+            }
+            (LineForm::Full, LineRegion::Box { .. }) => {
+                let (e1, e2) = model::line_basis(&u);
+                let points: Vec<(f64, f64)> =
+                    corners.iter().map(|c| (c.dot(&e1), c.dot(&e2))).collect();
+                let hull = convex_hull(points);
+                (0..hull.len())
+                    .map(|j| {
+                        let (p, q) = (hull[j], hull[(j + 1) % hull.len()]);
+                        // Counter-clockwise: the outward normal is (dy, −dx).
+                        let (na, nb) = (q.1 - p.1, p.0 - q.0);
+                        // na a + nb b ≤ n·p with (a, b) = (−Q, P)/|S|.
+                        [nb, -na, -(na * p.0 + nb * p.1)]
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// The region rows of every fitted line of action as inner rows.
+    fn line_rows(&self, outer: &[f64]) -> Vec<(ConstraintKind, InnerConstraint)> {
+        let s0 = self.state(outer, &[]);
+        let mut rows = Vec::new();
+        for i in 0..2 {
+            for (row, c) in self.line_region_rows(&s0, i).into_iter().enumerate() {
+                let [(g, k)] = self.affine_map(outer, |s| [line_row_value(self, s, i, &c)]);
+                rows.push((
+                    ConstraintKind::LineRegion { vehicle: i, row },
+                    InnerConstraint {
+                        name: format!(
+                            "line of action of {} within its {}",
+                            self.labels[i],
+                            match self.line_regions[i] {
+                                Some(LineRegion::Box { .. }) => "contact box",
+                                _ => "outline",
+                            }
+                        ),
+                        g,
+                        h: -k,
                         equality: false,
                     },
                 ));
@@ -1428,6 +1787,10 @@ impl Problem {
                 let v = self.impulse_on_vehicle2(s);
                 side * v.y - self.friction.unwrap_or(f64::INFINITY) * v.x
             }
+            ConstraintKind::LineRegion { vehicle, row } => self
+                .line_region_rows(s, vehicle)
+                .get(row)
+                .map_or(f64::NAN, |c| line_row_value(self, s, vehicle, c)),
         }
     }
 
@@ -1739,6 +2102,19 @@ impl Problem {
             ParamKind::Deceleration(i) => {
                 format!("run-out deceleration {} ({})", i + 1, self.labels[i])
             }
+            ParamKind::AngularImpulse(i, k) => match self.fixed.lines[i] {
+                Some(LineForm::Yaw) => format!(
+                    "angular impulse L_z {} ({}), of the fitted line of action",
+                    i + 1,
+                    self.labels[i]
+                ),
+                _ => format!(
+                    "angular impulse L·e{} {} ({}), of the fitted line of action",
+                    ["₁", "₂"][k],
+                    i + 1,
+                    self.labels[i]
+                ),
+            },
         }
     }
 }

@@ -5,7 +5,9 @@ use nalgebra::Vector3;
 use super::audit;
 use super::montecarlo::MonteCarlo;
 use super::outer::{Counters, Search};
-use super::problem::{ConstraintKind, ParamKind, Problem, State, Unused};
+use super::problem::{
+    ConstraintKind, LineForm, LineRegion, Observable, ParamKind, Problem, State, Unused,
+};
 use super::profile::Profile;
 use super::sensitivity::{self, SensitivityTable};
 use super::settings::Settings;
@@ -191,6 +193,29 @@ pub struct VehicleEstimate {
     pub impulse_received: Vector3<f64>,
 }
 
+/// A line of action fitted from a vehicle's rotations, where its contact
+/// point is not given (`docs/inverse.md`, "Line of action from the rotations").
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LineOfActionEstimate {
+    /// Vehicle index.
+    pub vehicle: usize,
+    /// Vehicle label.
+    pub label: String,
+    /// `"yaw"` (plan view from the yaw rate) or `"full"` (3-D, from all three rates).
+    pub form: &'static str,
+    /// Signed distance of the plan-view line from the CG (m), positive to
+    /// the left of the impulse the vehicle receives.
+    pub plan_offset: Estimate,
+    /// The CG's foot on the 3-D line, body frame (m); `"full"` only.
+    pub foot: Option<[Estimate; 3]>,
+    /// Direction of the impulse the vehicle receives, body frame (unit).
+    #[serde(serialize_with = "vector3")]
+    pub direction_body: Vector3<f64>,
+    /// Where the line was bounded to lie (`contact = { min, max }` or the
+    /// outline), in words; `None` where unbounded.
+    pub region: Option<String>,
+}
+
 /// One measurement's fit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Residual {
@@ -290,6 +315,9 @@ pub struct Reconstruction {
     pub energy_dissipated: Option<f64>,
     /// Restitution at O implied by the estimate, where both contact points are known.
     pub restitution: Option<f64>,
+    /// Lines of action fitted from the rotations of vehicles without a
+    /// contact point.
+    pub lines_of_action: Vec<LineOfActionEstimate>,
     /// Planar model: Brach's coefficients of the estimate at the impact
     /// centre, (e, μ = S_t/S_n, μ₀, μ/μ₀) (`docs/planar.md`, (P9)); `None`
     /// for the other models or where undefined.
@@ -606,6 +634,22 @@ pub fn assemble(
             unit: m.observable.unit(),
         })
         .collect();
+    // Roll and pitch also carry the road's and the suspension's impulses,
+    // which a point impulse does not model (`docs/inverse.md`, "Line of
+    // action from the rotations", "Roll and pitch").
+    let mut line_warnings = Vec::new();
+    for (m, r) in problem.measurements.iter().zip(&residuals) {
+        if let Observable::AngularVelocity { vehicle, axis } = m.observable
+            && axis < 2
+            && state.lines[vehicle] == Some(LineForm::Full)
+            && r.normalized.abs() > 3.0
+        {
+            line_warnings.push(format!(
+                "{} is {:+.1} σ off the fitted line of action: roll and pitch also carry the road's and the suspension's impulses; widen their σ (angular_velocity_sigma) or give the yaw rate alone if the vehicle was on its wheels",
+                m.label, r.normalized
+            ));
+        }
+    }
     let chi2: f64 = residuals.iter().map(|r| r.normalized * r.normalized).sum();
     let n_unknown = problem.outer.len() + problem.inner.len();
     let dof = residuals.len() as i64 - n_unknown as i64;
@@ -685,6 +729,50 @@ pub fn assemble(
             intervals: linear(value, sigma),
         }
     };
+    let lines_of_action: Vec<LineOfActionEstimate> = (0..2)
+        .filter_map(|i| {
+            let line = problem.fitted_line(&state, i)?;
+            let offset = |s: &State| {
+                problem
+                    .fitted_line(s, i)
+                    .and_then(|l| l.plan_offset)
+                    .unwrap_or(f64::NAN)
+            };
+            let foot = line.foot.map(|f| {
+                [0, 1, 2].map(|a| {
+                    derived(f[a], &|s: &State| {
+                        problem
+                            .fitted_line(s, i)
+                            .and_then(|l| l.foot)
+                            .map_or(f64::NAN, |f| f[a])
+                    })
+                })
+            });
+            let region = problem.line_regions[i].map(|r| match r {
+                LineRegion::Box { min, max } => format!(
+                    "crossing the box [{:.2}, {:.2}] × [{:.2}, {:.2}] × [{:.2}, {:.2}] m (contact = {{ min, max }})",
+                    min.x, max.x, min.y, max.y, min.z, max.z
+                ),
+                LineRegion::Outline { length, width } => format!(
+                    "crossing the {length:.2} m × {width:.2} m outline, taken centred on the CG"
+                ),
+            });
+            let n = line.impulse_body.norm();
+            Some(LineOfActionEstimate {
+                vehicle: i,
+                label: problem.labels[i].clone(),
+                form: line.form.name(),
+                plan_offset: derived(line.plan_offset.unwrap_or(f64::NAN), &offset),
+                foot,
+                direction_body: if n > 0.0 {
+                    line.impulse_body / n
+                } else {
+                    line.impulse_body
+                },
+                region,
+            })
+        })
+        .collect();
     let outcome = problem.outcome(&state);
     let vehicles = [0, 1].map(|i| {
         let received = outcome.received[i];
@@ -986,6 +1074,7 @@ pub fn assemble(
         .iter()
         .map(|d| describe_direction(problem, d))
         .collect();
+    warnings.extend(line_warnings);
     for n in &nuisance {
         warnings.push(format!(
             "nuisance: {n}; it does not move the speeds or headings, which stay determined"
@@ -1075,6 +1164,7 @@ pub fn assemble(
         run_outs,
         energy_dissipated,
         restitution: problem.restitution(&state),
+        lines_of_action,
         planar: problem.planar_coefficients(&state),
         momentum_imbalance,
         active_constraints: search

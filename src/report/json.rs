@@ -151,6 +151,30 @@ pub fn reconstruction(r: &Reconstruction) -> Value {
             }),
         );
     }
+    // Lines of action fitted from the rotations (`docs/output.md`), only
+    // where a vehicle without a contact point has them.
+    if !r.lines_of_action.is_empty()
+        && let Value::Object(m) = &mut doc
+    {
+        m.insert(
+            "lines_of_action".into(),
+            r.lines_of_action
+                .iter()
+                .map(|l| {
+                    json!({
+                        "vehicle": l.vehicle + 1,
+                        "label": l.label,
+                        "form": l.form,
+                        "plan_offset": est(&l.plan_offset, 1.0),
+                        "foot": l.foot.as_ref().map(|f| f.iter().map(|e| est(e, 1.0)).collect::<Vec<_>>()),
+                        "direction_body": [l.direction_body.x, l.direction_body.y, l.direction_body.z],
+                        "region": l.region,
+                    })
+                })
+                .collect::<Vec<_>>()
+                .into(),
+        );
+    }
     doc
 }
 

@@ -43,6 +43,11 @@ pub struct SketchVehicle {
     pub cg: Vector2<f64>,
     /// Whether the CG was placed from the contact point (else schematic).
     pub placed_by_contact: bool,
+    /// The signed plan-view distance of the fitted line of action from the
+    /// CG (m, `docs/inverse.md`, "Line of action from the rotations"),
+    /// where it was fitted: the CG is then placed at that distance across
+    /// the line through O, its position along S schematic.
+    pub line_offset: Option<f64>,
     /// Outline length and width (m).
     pub length: f64,
     /// Outline width (m).
@@ -89,15 +94,19 @@ fn horizontal(v: &Vector3<f64>) -> Vector2<f64> {
     Vector2::new(v.x, v.y)
 }
 
-/// The scene of `case` at the model's `outcome` (the answer of a fit).
-pub fn scene(case: &Case, outcome: &Outcome) -> Scene {
-    place(
+/// The scene of `case` at the model's `outcome` (the answer of a fit), with
+/// the plan-view offsets of the lines of action fitted from the rotations
+/// (m; `None` where a vehicle has none).
+pub fn scene(case: &Case, outcome: &Outcome, line_offsets: [Option<f64>; 2]) -> Scene {
+    let mut scene = place(
         case,
         outcome.frame,
         outcome.before,
         [outcome.after[0].motion, outcome.after[1].motion],
         outcome.received,
-    )
+    );
+    place_across_lines(&mut scene, line_offsets);
+    scene
 }
 
 /// The scene of `case` for the motions just before and after the impact and
@@ -150,6 +159,7 @@ pub fn place(
             heading,
             cg,
             placed_by_contact,
+            line_offset: None,
             length,
             width,
             to_scale,
@@ -163,6 +173,28 @@ pub fn place(
         normal_heading: frame.normal_heading,
         received: [horizontal(&received[0]), horizontal(&received[1])],
         received_vertical: received[1].z,
+    }
+}
+
+/// Places each vehicle without a contact point whose line of action was
+/// fitted (`line_offsets`, m) at that distance across the line through O:
+/// `L_z = (r × S)_z` for r from the CG to the line, so the CG lies `d` to
+/// the left of the line looking along S; its position along S, which the
+/// rotations do not give, stays where the schematic placement put it.
+fn place_across_lines(scene: &mut Scene, line_offsets: [Option<f64>; 2]) {
+    for (i, v) in scene.vehicles.iter_mut().enumerate() {
+        let (Some(d), false) = (line_offsets[i], v.placed_by_contact) else {
+            continue;
+        };
+        let s = scene.received[i];
+        let norm = s.norm();
+        if !d.is_finite() || norm == 0.0 {
+            continue;
+        }
+        let u = s / norm;
+        let left = Vector2::new(-u.y, u.x);
+        v.cg = left * d + u * v.cg.dot(&u);
+        v.line_offset = Some(d);
     }
 }
 
@@ -889,6 +921,8 @@ fn draw_legend(area: &Area<'_>, scene: &Scene, s: &Scales) -> Result<(), FigureE
             y,
             if v.placed_by_contact {
                 "placed from its contact point".to_string()
+            } else if v.line_offset.is_some() {
+                "placed across its fitted line of action (along S schematic)".to_string()
             } else {
                 "SCHEMATIC placement (no contact point)".to_string()
             },
@@ -908,6 +942,7 @@ mod tests {
             heading: heading_deg.to_radians(),
             cg: Vector2::new(cg.0, cg.1),
             placed_by_contact: true,
+            line_offset: None,
             length: l,
             width: w,
             to_scale: true,
@@ -1035,6 +1070,26 @@ CONTACT2
             "{xmax1} {xmin2}"
         );
         assert!(sc.vehicles.iter().all(|v| !v.placed_by_contact));
+    }
+
+    #[test]
+    fn a_fitted_line_of_action_places_the_cg_across_it() {
+        let c = case(30.0, -150.0, false);
+        let mut sc = placed(&c);
+        let schematic = sc.vehicles.clone();
+        place_across_lines(&mut sc, [Some(0.4), None]);
+        let v = &sc.vehicles[0];
+        assert_eq!(v.line_offset, Some(0.4));
+        // The line through O along S: the CG at 0.4 m to its left, its
+        // position along S unchanged; vehicle 2 (no line) unchanged.
+        let u = sc.received[0] / sc.received[0].norm();
+        let cross = u.x * v.cg.y - u.y * v.cg.x;
+        assert!((cross - 0.4).abs() < 1e-12, "{cross}");
+        assert!((v.cg.dot(&u) - schematic[0].cg.dot(&u)).abs() < 1e-12);
+        assert_eq!(sc.vehicles[1], schematic[1]);
+        // L_z/|S| = (r × u)_z with r = O − CG = −cg, the validate sign.
+        let lz = -v.cg.x * u.y + v.cg.y * u.x;
+        assert!((lz - 0.4).abs() < 1e-12, "{lz}");
     }
 
     #[test]

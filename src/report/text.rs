@@ -256,6 +256,34 @@ pub fn reconstruction(r: &Reconstruction) -> String {
     if let Some(e) = r.restitution {
         let _ = writeln!(o, "  restitution at O implied: {e:.3}");
     }
+    for l in &r.lines_of_action {
+        let pm = |e: &crate::estimation::result::Estimate| match e.sigma {
+            Some(s) => format!("{:.3} ± {:.3}", e.value, s),
+            None => format!("{:.3}", e.value),
+        };
+        let _ = write!(
+            o,
+            "  line of action on {} (fitted from its rotations): plan view {} m from the CG (left of S positive)",
+            l.label,
+            pm(&l.plan_offset)
+        );
+        if let Some(f) = &l.foot {
+            let _ = write!(
+                o,
+                "; 3-D through ({}, {}, {}) m along ({:.3}, {:.3}, {:.3})",
+                pm(&f[0]),
+                pm(&f[1]),
+                pm(&f[2]),
+                l.direction_body.x,
+                l.direction_body.y,
+                l.direction_body.z
+            );
+        }
+        if let Some(region) = &l.region {
+            let _ = write!(o, "; {region}");
+        }
+        let _ = writeln!(o);
+    }
     if let Some(c) = &r.planar {
         let crit = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("undefined".into(), f);
         let _ = writeln!(

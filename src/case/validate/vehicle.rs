@@ -3,13 +3,15 @@
 
 use nalgebra::Vector3;
 
-use super::{Input, Validator};
+use toml::Value;
+
+use super::{Input, Validator, describe};
 use crate::case::diagnostics::clip;
 use crate::case::ranges;
 use crate::case::raw::{RawAfter, RawEdr, RawRunout, RawVehicle};
 use crate::case::{
-    After, AngularVelocity, CaseError, Evidence, InputKey, Measured, Quantity, Runout,
-    UncertainInput, Vehicle, VelocityFrame,
+    After, AngularVelocity, CaseError, ContactBounds, Evidence, InputKey, Measured, Quantity,
+    Runout, UncertainInput, Vehicle, VelocityFrame,
 };
 use crate::physics::RigidBody;
 use crate::physics::runout;
@@ -62,6 +64,7 @@ impl Validator<'_> {
             heading: Quantity::Known(0.0),
             after: None,
             evidence: Evidence::default(),
+            contact_bounds: None,
             length: None,
             width: v
                 .width
@@ -179,8 +182,9 @@ impl Validator<'_> {
                     .expect("known"),
             ),
         };
-        let contact = match v.contact {
-            Some(c) => {
+        let (contact, contact_bounds) = match v.contact {
+            Some(Value::Table(t)) => (None, Some(self.contact_bounds(&t, &k("contact"))?)),
+            Some(Value::Array(c)) => {
                 if c.len() != 3 {
                     return Err(self.err(&k("contact"), format!("expected [x, y, z] in m (body frame, from the CG), found {} component(s)", c.len())));
                 }
@@ -199,9 +203,18 @@ impl Validator<'_> {
                         .nominal(input, InputKey::Contact(i, j), 1.0, uncertain)
                         .expect("not bounds");
                 }
-                Some(r)
+                (Some(r), None)
             }
-            None => None,
+            Some(other) => {
+                return Err(self.err(
+                    &k("contact"),
+                    format!(
+                        "expected [x, y, z] in m (body frame, from the CG), or {{ min = [x, y, z], max = [x, y, z] }} where only a box is known; found {}",
+                        describe(&other)
+                    ),
+                ));
+            }
+            None => (None, None),
         };
         let after = match v.after {
             Some(a) => Some(self.after(a, &k("after"))?),
@@ -290,6 +303,7 @@ impl Validator<'_> {
             heading,
             after,
             evidence,
+            contact_bounds,
             length: v
                 .length
                 .map(|x| self.positive(x, &k("length"), "the overall length in m"))
@@ -411,6 +425,44 @@ impl Validator<'_> {
             deceleration,
             rotation,
         })
+    }
+
+    /// `contact = { min = [x, y, z], max = [x, y, z] }`: a box (m, body
+    /// frame, from the CG) with min ≤ max in every component.
+    fn contact_bounds(&self, t: &toml::Table, key: &str) -> Result<ContactBounds, CaseError> {
+        self.table_keys(t, key, &["min", "max"])?;
+        let expected = "[x, y, z] in m (body frame, from the CG)";
+        let corner = |name: &str| -> Result<Vector3<f64>, CaseError> {
+            let k = format!("{key}.{name}");
+            let v = self.required(t.get(name), &k, expected)?;
+            let Value::Array(a) = v else {
+                return Err(self.err(&k, format!("expected {expected}, found {}", describe(v))));
+            };
+            if a.len() != 3 {
+                return Err(self.err(
+                    &k,
+                    format!("expected {expected}, found {} component(s)", a.len()),
+                ));
+            }
+            let mut r = Vector3::zeros();
+            for (j, x) in a.iter().enumerate() {
+                let kj = format!("{k}[{j}]");
+                r[j] = self.number(x, &kj, "a coordinate in m")?;
+                self.range(r[j], &kj, &ranges::CONTACT)?;
+            }
+            Ok(r)
+        };
+        let (min, max) = (corner("min")?, corner("max")?);
+        if let Some(j) = (0..3).find(|&j| min[j] > max[j]) {
+            return Err(self.err(
+                key,
+                format!(
+                    "expected min ≤ max in every component, found min[{j}] = {} > max[{j}] = {}",
+                    min[j], max[j]
+                ),
+            ));
+        }
+        Ok(ContactBounds { min, max })
     }
 
     pub(super) fn edr(&self, e: RawEdr, key: &str) -> Result<[Measured; 2], CaseError> {
