@@ -203,15 +203,40 @@ impl VelocityFrame {
     }
 }
 
-/// The state measured just after separation.
+/// The state measured just after separation: any subset of its components
+/// (`docs/case-format.md`, "`[vehicles.after]`"), at least one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct After {
-    /// Frame of `velocity`.
+    /// Frame of `velocity` (`Ground` where no velocity component is given:
+    /// then it enters nothing).
     pub frame: VelocityFrame,
-    /// Velocity components x, y and, where measured, z (m/s).
+    /// The velocity components measured (m/s): `velocity[j]` is the
+    /// component on axis `velocity_axes[j]` (0 = x, 1 = y, 2 = z) of `frame`.
     pub velocity: Vec<Measured>,
+    /// The axis of each entry of `velocity`, increasing: `[0, 1]` or
+    /// `[0, 1, 2]` for the array forms, any subset for the table form.
+    pub velocity_axes: Vec<usize>,
+    /// Horizontal speed of the CG (m/s, ≥ 0), where measured.
+    pub speed: Option<Measured>,
     /// Angular velocity about body x, y, z (rad/s), or yaw only.
     pub angular_velocity: AngularVelocity,
+}
+
+impl After {
+    /// The measured velocity components with their axes.
+    pub fn velocity_components(&self) -> impl Iterator<Item = (usize, Measured)> + '_ {
+        self.velocity_axes
+            .iter()
+            .copied()
+            .zip(self.velocity.iter().copied())
+    }
+
+    /// The measured velocity component on `axis`, where measured.
+    pub fn velocity_on(&self, axis: usize) -> Option<Measured> {
+        self.velocity_components()
+            .find(|(a, _)| *a == axis)
+            .map(|(_, m)| m)
+    }
 }
 
 /// Measured post-impact angular velocity (body axes).
@@ -254,8 +279,11 @@ pub struct Evidence {
     pub runout: Option<Runout>,
     /// Course angle of the CG velocity at separation (rad, ground frame).
     pub departure: Option<Measured>,
-    /// Event data recorder Δv, body frame x (longitudinal) and y (lateral) (m/s).
-    pub delta_v: Option<[Measured; 2]>,
+    /// Event data recorder Δv (`[vehicles.edr]`).
+    pub edr: Option<Edr>,
+    /// A measurement of the pre-impact speed (m/s) inside the bounds of
+    /// `speed = { min, max, value, sigma }` (an EDR pre-crash speed).
+    pub recorded_speed: Option<Measured>,
     /// Deformation energy (J): `deformation_energy`, or `½ m EES²` from `ees`.
     pub deformation_energy: Option<Measured>,
     /// The energy-equivalent speed as given (m/s), where given.
@@ -267,9 +295,19 @@ impl Evidence {
     pub fn any(&self) -> bool {
         self.runout.is_some()
             || self.departure.is_some()
-            || self.delta_v.is_some()
+            || self.edr.is_some()
             || self.deformation_energy.is_some()
     }
+}
+
+/// `[vehicles.edr]`: the recorder's Δv, in the pre-impact body frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Edr {
+    /// Δv along body x (longitudinal) and y (lateral) (m/s), each where recorded.
+    pub delta_v: [Option<Measured>; 2],
+    /// The module's position (m, body frame, relative to the CG); `None`:
+    /// at the CG.
+    pub position: Option<Vector3<f64>>,
 }
 
 /// `[vehicles.runout]`: from separation to rest at constant deceleration.
@@ -420,9 +458,14 @@ impl Case {
         let why = "model \"planar\" predicts plan-view velocities and yaw rates only, with no binormal impulse";
         for (i, v) in self.vehicles.iter().enumerate() {
             let Some(after) = &v.after else { continue };
-            if after.velocity.len() > 2 {
+            if after.velocity_on(2).is_some() {
+                let at = if after.velocity_axes == [0, 1, 2] {
+                    "[2]"
+                } else {
+                    ".z"
+                };
                 return Some(self.error(
-                    format!("vehicles[{i}].after.velocity[2]"),
+                    format!("vehicles[{i}].after.velocity{at}"),
                     format!(
                         "expected [vx, vy] (2 components): {why}; a vertical velocity is outside it"
                     ),

@@ -182,12 +182,17 @@ pub struct RawAfter {
     /// `"body"` or `"ground"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame: Option<String>,
-    /// m/s, 2 or 3 components.
+    /// m/s: `[vx, vy]`, `[vx, vy, vz]`, or a table of the components
+    /// measured (`{ x = 7.6 }`, `{ x = 7.6, z = 0.4 }`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<Vec<f64>>,
-    /// m/s: one number or one per component.
+    pub velocity: Option<Value>,
+    /// m/s: one number, one per component (array form) or a table with the
+    /// keys of `velocity` (table form).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub velocity_sigma: Option<Value>,
+    /// m/s: the horizontal speed of the CG, `{ value, sigma }`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<Value>,
     /// rad/s, body axes: 3 components, or 1 (yaw).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub angular_velocity: Option<Vec<f64>>,
@@ -224,12 +229,16 @@ pub struct RawRunout {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawEdr {
-    /// `[longitudinal, lateral]`, m/s, body frame.
+    /// m/s, body frame: `[longitudinal, lateral]`, or a table of the
+    /// components recorded (`{ x = -12.3 }`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub delta_v: Option<Vec<f64>>,
-    /// m/s: one number or two.
+    pub delta_v: Option<Value>,
+    /// m/s: one number, two (array form) or a table with the keys of `delta_v`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_v_sigma: Option<Value>,
+    /// `[x, y, z]`, m, body frame, relative to the CG: where the module sits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec<f64>>,
 }
 
 /// The keys a table of the case file accepts at `path` (table names, no
@@ -276,8 +285,8 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["vehicles", "after" | "runout" | "edr"] => TABLE,
         ["vehicles", "length" | "width"] => NUMBER,
         ["vehicles", "after", "frame"] => STRING,
-        ["vehicles", "after", "velocity" | "angular_velocity"] => NUMBERS,
-        ["vehicles", "edr", "delta_v"] => NUMBERS,
+        ["vehicles", "after", "angular_velocity"] => NUMBERS,
+        ["vehicles", "edr", "position"] => NUMBERS,
         _ => return None,
     };
     match (element, whole) {
@@ -336,7 +345,7 @@ mod tests {
     fn every_typed_key_says_what_it_holds() {
         assert_eq!(expected_at(&["model"], false), Some("a string"));
         assert_eq!(
-            expected_at(&["vehicles", "after", "velocity"], true),
+            expected_at(&["vehicles", "after", "angular_velocity"], true),
             Some("a number")
         );
         // A key of several forms is checked in validation, not here.

@@ -75,7 +75,11 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
         // The planar model's data: plan-view velocity and yaw rate only.
         let planar = case.model == super::ModelKind::Planar;
         let (n_velocity, axes) = if planar { (2, 2..3) } else { (3, 0..3) };
-        let velocity = (0..n_velocity).map(|k| noisy(vel[k], opts.noise)).collect();
+        let velocity = Value::Array(
+            (0..n_velocity)
+                .map(|k| Value::Float(noisy(vel[k], opts.noise)))
+                .collect(),
+        );
         let (angular_velocity, angular_velocity_sigma) = match after[i].angular_velocity {
             Some(w) => (
                 Some(axes.clone().map(|k| noisy(w[k], opts.noise)).collect()),
@@ -102,6 +106,7 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
                 velocity_sigma: Some(Value::Float(opts.sigma)),
                 angular_velocity,
                 angular_velocity_sigma,
+                ..RawAfter::default()
             }),
             length: v.length,
             width: v.width,
@@ -291,8 +296,12 @@ pub fn add_evidence(raw: &mut RawCase, collision: &Collision, opts: &EvidenceOpt
             );
             let s = 0.3;
             v.edr = Some(RawEdr {
-                delta_v: Some(vec![noisy(dv.x, s), noisy(dv.y, s)]),
+                delta_v: Some(Value::Array(vec![
+                    Value::Float(noisy(dv.x, s)),
+                    Value::Float(noisy(dv.y, s)),
+                ])),
                 delta_v_sigma: Some(Value::Float(s)),
+                ..RawEdr::default()
             });
         }
         if has(EvidenceKind::Ees) && dissipated > 0.0 {

@@ -13,7 +13,7 @@
 
 use nalgebra::DVector;
 
-use super::problem::{Observable, Problem};
+use super::problem::{DEPARTURE_SPEED_FLOOR, Observable, Problem, departure_prediction, wrap};
 
 /// An affine function `g·q + c` of the inner block.
 #[derive(Debug, Clone)]
@@ -47,6 +47,29 @@ struct VehicleMaps {
     /// Mass (kg) and principal inertia (kg·m²) at these outer parameters.
     mass: f64,
     inertia: [f64; 3],
+}
+
+impl VehicleMaps {
+    /// The unit direction `u` of the horizontal CG velocity after the
+    /// impact at `q`, so that `∇|v| = u_x ∇v_x + u_y ∇v_y`. At `v = 0` (a
+    /// vehicle stopped by the impact) |v| has no gradient; every
+    /// `Jᵀu` with `|u| = 1`, `J` the 2 × k Jacobian of `(v_x, v_y)`, is a
+    /// subgradient (`|J d| ≥ uᵀ J d` for every step `d`), and the one taken
+    /// is `u` the leading eigenvector of `J Jᵀ`: the direction the inner
+    /// block moves the velocity fastest, so that Gauss–Newton can leave zero
+    /// (`docs/evidence.md`, "Near zero speed").
+    fn course_direction(&self, q: &DVector<f64>) -> (f64, f64) {
+        let (vx, vy) = (self.post[0].at(q), self.post[1].at(q));
+        let v = vx.hypot(vy);
+        if v > 0.0 {
+            return (vx / v, vy / v);
+        }
+        let (gx, gy) = (&self.post[0].g, &self.post[1].g);
+        let (a, b, c) = (gx.dot(gx), gx.dot(gy), gy.dot(gy));
+        // Leading eigenvector of [[a, b], [b, c]].
+        let angle = 0.5 * (2.0 * b).atan2(a - c);
+        (angle.cos(), angle.sin())
+    }
 }
 
 /// The affine quantities of both vehicles for fixed outer parameters.
@@ -141,9 +164,8 @@ impl InnerMaps {
         let horizontal = |i: usize| -> Valued {
             let m = &self.vehicles[i];
             let (vx, vy) = (m.post[0].at(q), m.post[1].at(q));
-            let v = vx.hypot(vy);
-            let g = (&m.post[0].g * vx + &m.post[1].g * vy) / v;
-            (v, g)
+            let (ux, uy) = self.vehicles[i].course_direction(q);
+            (vx.hypot(vy), &m.post[0].g * ux + &m.post[1].g * uy)
         };
         Some(match o {
             Observable::RunoutDistance { vehicle } => {
@@ -166,18 +188,25 @@ impl InnerMaps {
                 )
             }
             Observable::Departure { vehicle } => {
+                // measured + Δ·min(1, |v|/v_f) (`problem::departure_prediction`,
+                // docs/evidence.md): with u = v/|v|, ∇Δ = (u_x ∇v_y − u_y ∇v_x)/|v|
+                // and ∇|v| = u_x ∇v_x + u_y ∇v_y.
                 let m = &self.vehicles[vehicle];
                 let (vx, vy) = (m.post[0].at(q), m.post[1].at(q));
-                let course = vy.atan2(vx);
-                let d = (course - measured).rem_euclid(std::f64::consts::TAU);
-                let d = if d > std::f64::consts::PI {
-                    d - std::f64::consts::TAU
+                let value = departure_prediction(vx, vy, measured);
+                let d = wrap(vy.atan2(vx) - measured);
+                let v = vx.hypot(vy);
+                let (ux, uy) = m.course_direction(q);
+                // |v| ∇Δ, bounded as |v| → 0.
+                let across = &m.post[1].g * ux - &m.post[0].g * uy;
+                let g = if v >= DEPARTURE_SPEED_FLOOR {
+                    across / v
                 } else {
-                    d
+                    (across + (&m.post[0].g * ux + &m.post[1].g * uy) * d) / DEPARTURE_SPEED_FLOOR
                 };
-                let g = (&m.post[1].g * vx - &m.post[0].g * vy) / (vx * vx + vy * vy);
-                (measured + d, g)
+                (value, g)
             }
+            Observable::HorizontalSpeed { vehicle } => horizontal(vehicle),
             // Σ ½ m (|u|² − |v|²) − Σ ½ J ω², pre-impact rotation zero; used
             // only where every rate is predicted (both contact points).
             // (Assembled only where every rate is predicted: nothing unpredicted.)

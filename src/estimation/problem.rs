@@ -218,7 +218,9 @@ pub enum Observable {
         vehicle: usize,
     },
     /// Event data recorder Δv of vehicle i along body axis `axis` (0
-    /// longitudinal, 1 lateral), in the pre-impact body frame (m/s).
+    /// longitudinal, 1 lateral), in the pre-impact body frame (m/s): of the
+    /// CG, or of the module's point where [`Problem::edr_positions`] gives
+    /// it, `Δv_CG + Δω × p` (`docs/evidence.md`).
     DeltaV {
         /// Vehicle index.
         vehicle: usize,
@@ -228,6 +230,13 @@ pub enum Observable {
     /// Kinetic energy dissipated in the impact, both vehicles (J): the sum of
     /// their deformation energies.
     EnergyDissipated,
+    /// Horizontal speed of vehicle i's CG just after the impact (m/s),
+    /// `√(v'_x² + v'_y²)` (ground frame; the same in the body frame of a
+    /// level vehicle). Not affine: Gauss–Newton rows (`evidence::InnerMaps`).
+    HorizontalSpeed {
+        /// Vehicle index.
+        vehicle: usize,
+    },
 }
 
 impl Observable {
@@ -243,12 +252,15 @@ impl Observable {
                 | Observable::Departure { .. }
                 | Observable::EnergyDissipated
                 | Observable::Restitution
+                | Observable::HorizontalSpeed { .. }
         )
     }
     /// The SI unit of the measured value ("–" for a pure number).
     pub fn unit(&self) -> &'static str {
         match self {
-            Observable::Velocity { .. } | Observable::DeltaV { .. } => "m/s",
+            Observable::Velocity { .. }
+            | Observable::DeltaV { .. }
+            | Observable::HorizontalSpeed { .. } => "m/s",
             Observable::AngularVelocity { .. } => "rad/s",
             Observable::ImpulseMagnitude => "N·s",
             Observable::Restitution | Observable::Theta | Observable::ThetaB => "–",
@@ -381,6 +393,10 @@ pub struct Problem {
     /// unused (no contact point). Real energy after the impact, so the
     /// energy balance counts it ([`Problem::energy_balance`]).
     pub unpredicted_rotation: f64,
+    /// Where each vehicle's EDR module sits (m, body frame, from the CG;
+    /// plan view for the planar model), where given and its Δv rows are used:
+    /// the Δv is then predicted at that point (`docs/evidence.md`).
+    pub edr_positions: [Option<nalgebra::Vector3<f64>>; 2],
 }
 
 /// A uniform input.
@@ -451,6 +467,52 @@ fn impulse_params(model: Model) -> Vec<Param> {
 /// Horizontal speed of a ground-frame velocity (m/s).
 fn horizontal_speed(v: &nalgebra::Vector3<f64>) -> f64 {
     v.x.hypot(v.y)
+}
+
+/// The speed below which a course is taken as only partly defined (m/s):
+/// under it the departure residual is scaled by `|v|/DEPARTURE_SPEED_FLOOR`
+/// (`docs/evidence.md`, "Departure direction").
+pub const DEPARTURE_SPEED_FLOOR: f64 = 1.0;
+
+/// The prediction of a departure measured as `measured` (rad) from the
+/// horizontal CG velocity `(vx, vy)`: `measured + Δ·min(1, |v|/v_f)`, Δ the
+/// course minus the measurement wrapped into (−π, π] and `v_f`
+/// [`DEPARTURE_SPEED_FLOOR`]. Above `v_f` the residual is the angle itself;
+/// below, the course error as a velocity across the course, `|v|Δ`, against
+/// the σ of a vehicle at `v_f`, so that it stays bounded and smooth as the
+/// speed goes to zero, where a course is undefined (`docs/evidence.md`).
+pub fn departure_prediction(vx: f64, vy: f64, measured: f64) -> f64 {
+    let d = wrap(vy.atan2(vx) - measured);
+    let v = vx.hypot(vy);
+    measured + d * (v / DEPARTURE_SPEED_FLOOR).min(1.0)
+}
+
+/// The Δv of a point `p` (m, body frame, from the CG) of a vehicle whose CG
+/// Δv is `dv_cg` and rates change by `dw` (both body frame):
+/// `Δv_CG + Δω × p` (rigid body, heading unchanged over the impulse;
+/// `docs/evidence.md`, "Event data recorder Δv").
+pub fn point_delta_v(
+    dv_cg: &nalgebra::Vector3<f64>,
+    dw: &nalgebra::Vector3<f64>,
+    p: &nalgebra::Vector3<f64>,
+) -> nalgebra::Vector3<f64> {
+    dv_cg + dw.cross(p)
+}
+
+/// The body rates `Δv_CG + Δω × p` needs on EDR axis `axis` (0 x, 1 y) for
+/// a module at `p`: `(Δω × p)_x = Δω_y p_z − Δω_z p_y`,
+/// `(Δω × p)_y = Δω_z p_x − Δω_x p_z`; a zero coordinate needs no rate.
+fn rates_needed(axis: usize, p: &nalgebra::Vector3<f64>) -> Vec<usize> {
+    let terms: [(usize, f64); 2] = if axis == 0 {
+        [(1, p.z), (2, p.y)]
+    } else {
+        [(2, p.x), (0, p.z)]
+    };
+    terms
+        .iter()
+        .filter(|(_, c)| *c != 0.0)
+        .map(|(a, _)| *a)
+        .collect()
 }
 
 /// An angle difference wrapped into (−π, π].
@@ -584,6 +646,32 @@ impl Problem {
         }
         let mut measurements = Vec::new();
         let mut unused = Vec::new();
+        // `speed = { min, max, value, sigma }`: the unknown within its bounds
+        // and a Gaussian measurement of it (`docs/evidence.md`, "Recorded
+        // pre-crash speed").
+        for (i, v) in case.vehicles.iter().enumerate() {
+            let Some(m) = v.evidence.recorded_speed else {
+                continue;
+            };
+            let label = format!("{} pre-impact speed (recorded)", v.label);
+            let key = format!("vehicles[{i}].speed");
+            if inner.iter().any(|p| p.kind == ParamKind::Speed(i)) {
+                measurements.push(Measurement {
+                    observable: Observable::Prior(ParamKind::Speed(i)),
+                    value: m.value,
+                    sigma: m.sigma,
+                    label,
+                    key,
+                });
+            } else {
+                unused.push(Unused {
+                    label,
+                    key,
+                    value: m.value,
+                    reason: "the speed is fixed by min = max".into(),
+                });
+            }
+        }
         match (case.impact.impulse, model) {
             (Some(ImpulseMagnitude::Known(s)), _) => fixed.magnitude = s,
             // Eq. (12) takes S_1 = S_2 "known from the collision protocol": the
@@ -612,6 +700,17 @@ impl Problem {
                 }
             }
         }
+        // Which rates the model predicts for each vehicle (structural: the
+        // same at every state), for the EDR module off the CG.
+        let probe = model::evaluate(
+            model,
+            match fixed.normal {
+                Some(n) => CollisionFrame::new(n),
+                None => CollisionFrame::along_vehicle2(fixed.headings[1]),
+            },
+            &fixed,
+        );
+        let mut edr_positions = [None; 2];
         for (i, v) in case.vehicles.iter().enumerate() {
             let key = format!("vehicles[{i}].after");
             if v.body.fixed {
@@ -647,10 +746,15 @@ impl Problem {
             let no_after = After {
                 frame: VelocityFrame::Ground,
                 velocity: vec![],
+                velocity_axes: vec![],
+                speed: None,
                 angular_velocity: AngularVelocity::None,
             };
             let after = v.after.as_ref().unwrap_or(&no_after);
-            for (axis, m) in after.velocity.iter().enumerate() {
+            // The array forms name a component by index, the table form by axis.
+            let array_form = after.velocity_axes.iter().enumerate().all(|(j, &a)| j == a)
+                && after.velocity_axes.len() >= 2;
+            for (axis, m) in after.velocity_components() {
                 // A ground-frame vertical is the body vertical (level vehicles).
                 let reason = model.unused_reason(i, false, axis, has_contact);
                 add(
@@ -659,15 +763,28 @@ impl Problem {
                         frame: after.frame,
                         axis,
                     },
-                    m,
+                    &m,
                     format!(
                         "{} velocity {} ({})",
                         v.label,
                         AXES[axis],
                         after.frame.name()
                     ),
-                    format!("{key}.velocity[{axis}]"),
+                    if array_form {
+                        format!("{key}.velocity[{axis}]")
+                    } else {
+                        format!("{key}.velocity.{}", AXES[axis])
+                    },
                     reason,
+                );
+            }
+            if let Some(m) = &after.speed {
+                add(
+                    Observable::HorizontalSpeed { vehicle: i },
+                    m,
+                    format!("{} speed after the impact (horizontal)", v.label),
+                    format!("{key}.speed"),
+                    None,
                 );
             }
             let rates: Vec<(usize, usize, Measured)> = match &after.angular_velocity {
@@ -730,6 +847,19 @@ impl Problem {
                 }
             }
             if let Some(d) = &ev.departure {
+                // A course is undefined at rest: say so where the measured
+                // post-impact speed is not clearly above zero.
+                let measured_speed = after.speed.map(|m| (m.value, m.sigma)).or_else(|| {
+                    let (x, y) = (after.velocity_on(0)?, after.velocity_on(1)?);
+                    Some((x.value.hypot(y.value), x.sigma.max(y.sigma)))
+                });
+                if let Some((speed, sigma)) = measured_speed
+                    && (speed < 2.0 * sigma || speed < DEPARTURE_SPEED_FLOOR)
+                {
+                    notes.push(format!(
+                        "vehicles[{i}].departure: the course is measured on a post-impact speed of {speed:.2} ± {sigma:.2} m/s, not clearly above zero; a course is undefined at rest, and below {DEPARTURE_SPEED_FLOOR} m/s its residual is scaled by |v|/{DEPARTURE_SPEED_FLOOR} m/s (docs/evidence.md, \"Near zero speed\")"
+                    ));
+                }
                 add(
                     Observable::Departure { vehicle: i },
                     d,
@@ -738,15 +868,61 @@ impl Problem {
                     None,
                 );
             }
-            if let Some(dv) = &ev.delta_v {
-                for (axis, m) in dv.iter().enumerate() {
+            if let Some(edr) = &ev.edr {
+                // The module's point: plan view for the planar model (its
+                // contact height enters no formula either).
+                let position = edr.position.map(|mut p| {
+                    if model == Model::Planar {
+                        p.z = 0.0;
+                    }
+                    p
+                });
+                let both = edr.delta_v.iter().all(Option::is_some);
+                let mut used_at_position = false;
+                for (axis, m) in edr.delta_v.iter().enumerate() {
+                    let Some(m) = m else { continue };
+                    // Off the CG the prediction needs the rotation the
+                    // model predicts for this vehicle (`Post::rates`).
+                    let missing: Vec<usize> = position
+                        .map(|p| rates_needed(axis, &p))
+                        .unwrap_or_default()
+                        .into_iter()
+                        .filter(|&a| probe.after[i].rates[a].is_none())
+                        .collect();
+                    let reason = (!missing.is_empty()).then(|| {
+                        format!(
+                            "vehicles[{i}].edr.position puts the recorder off the CG, where its Δv needs the post-impact {} the model does not predict for this vehicle: give vehicles[{i}].contact (the Δv is not taken at the CG instead)",
+                            missing
+                                .iter()
+                                .map(|&a| ROT_AXES[a])
+                                .collect::<Vec<_>>()
+                                .join(" and ")
+                        )
+                    });
+                    used_at_position |= reason.is_none() && position.is_some();
+                    let at = if position.is_some() {
+                        " at the module"
+                    } else {
+                        ""
+                    };
                     add(
                         Observable::DeltaV { vehicle: i, axis },
                         m,
-                        format!("{} EDR Δv {}", v.label, ["longitudinal", "lateral"][axis]),
-                        format!("vehicles[{i}].edr.delta_v[{axis}]"),
-                        None,
+                        format!(
+                            "{} EDR Δv {}{at}",
+                            v.label,
+                            ["longitudinal", "lateral"][axis]
+                        ),
+                        if both {
+                            format!("vehicles[{i}].edr.delta_v[{axis}]")
+                        } else {
+                            format!("vehicles[{i}].edr.delta_v.{}", AXES[axis])
+                        },
+                        reason,
                     );
+                }
+                if used_at_position {
+                    edr_positions[i] = position;
                 }
             }
         }
@@ -1016,6 +1192,7 @@ impl Problem {
             uniform,
             normal_inputs,
             unpredicted_rotation,
+            edr_positions,
         })
     }
 
@@ -1213,12 +1390,30 @@ impl Problem {
                 ),
                 Observable::Departure { vehicle } => {
                     let v = o.after[vehicle].motion.velocity;
-                    let course = v.y.atan2(v.x);
-                    m.value + wrap(course - m.value)
+                    departure_prediction(v.x, v.y, m.value)
                 }
                 Observable::DeltaV { vehicle, axis } => {
                     let dv = o.after[vehicle].motion.velocity - o.before[vehicle].velocity;
-                    frame::to_body(o.before[vehicle].heading, &dv)[axis]
+                    let dv = frame::to_body(o.before[vehicle].heading, &dv);
+                    match self.edr_positions[vehicle] {
+                        None => dv[axis],
+                        Some(p) => {
+                            // Assembled only where the rates it needs are predicted.
+                            let w0 = o.before[vehicle].angular_velocity.unwrap_or_default();
+                            let needed = rates_needed(axis, &p);
+                            let dw = nalgebra::Vector3::from_fn(|a, _| {
+                                if needed.contains(&a) {
+                                    o.after[vehicle].rates[a].unwrap_or(f64::NAN) - w0[a]
+                                } else {
+                                    0.0
+                                }
+                            });
+                            point_delta_v(&dv, &dw, &p)[axis]
+                        }
+                    }
+                }
+                Observable::HorizontalSpeed { vehicle } => {
+                    horizontal_speed(&o.after[vehicle].motion.velocity)
                 }
                 // Assembled only where every post-impact rate is predicted.
                 Observable::EnergyDissipated => energy_balance(&o),

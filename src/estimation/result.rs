@@ -738,6 +738,24 @@ pub fn assemble(
         );
     }
     warnings.extend(problem.notes.iter().cloned());
+    // A course measured on a vehicle the fit leaves nearly at rest: its
+    // residual is scaled down there (`docs/evidence.md`, "Near zero speed").
+    for m in &problem.measurements {
+        if let super::problem::Observable::Departure { vehicle } = m.observable {
+            let v = outcome.after[vehicle].motion.velocity;
+            let speed = v.x.hypot(v.y);
+            if speed < super::problem::DEPARTURE_SPEED_FLOOR {
+                warnings.push(format!(
+                    "{} ({}): the estimate leaves {} at {speed:.2} m/s after the impact, below {} m/s, where a course is only partly defined: the course residual is scaled by |v|/{} m/s there, so the measured direction decides little (docs/evidence.md, \"Near zero speed\")",
+                    m.label,
+                    m.key,
+                    problem.labels[vehicle],
+                    super::problem::DEPARTURE_SPEED_FLOOR,
+                    super::problem::DEPARTURE_SPEED_FLOOR
+                ));
+            }
+        }
+    }
     for u in &problem.unused {
         warnings.push(format!("{} ({}) is not used: {}", u.label, u.key, u.reason));
     }
@@ -801,7 +819,11 @@ pub fn assemble(
         // A post-impact velocity along n where none is measured (a rebound
         // from a barrier, from video or the rest position).
         for (i, v) in case.vehicles.iter().enumerate() {
-            if v.body.fixed || v.after.is_some() {
+            let translation_measured = v
+                .after
+                .as_ref()
+                .is_some_and(|a| !a.velocity.is_empty() || a.speed.is_some());
+            if v.body.fixed || translation_measured {
                 continue;
             }
             candidates.push((

@@ -302,8 +302,25 @@ pub fn from_case(case: &Case, simulator_restitution: Option<f64>) -> Result<Run,
             )
         })?;
         let mut velocity = [None; 3];
-        for (k, m) in after.velocity.iter().enumerate() {
-            velocity[k] = Some(*m);
+        for (k, m) in after.velocity_components() {
+            velocity[k] = Some(m);
+        }
+        // The checks take the post-impact state as a whole: both horizontal
+        // components (the vertical one is optional).
+        if let Some(k) = (0..2).find(|&k| velocity[k].is_none()) {
+            return Err(case.error(
+                format!("vehicles[{i}].after.velocity"),
+                format!(
+                    "expected both horizontal components for a protocol (the post-impact state as a whole); `{}` is not given",
+                    ["x", "y"][k]
+                ),
+            ));
+        }
+        if after.speed.is_some() {
+            return Err(case.error(
+                format!("vehicles[{i}].after.speed"),
+                "expected the velocity components for a protocol: a speed magnitude is for reconstruct",
+            ));
         }
         let mut angular_velocity = [None; 3];
         match &after.angular_velocity {

@@ -345,3 +345,160 @@ impl Validator<'_> {
         Ok((value, sigma))
     }
 }
+
+/// How a vector of measured components may be written
+/// ([`Validator::components`]).
+pub(super) struct ComponentForms<'a> {
+    /// The component names of the table form, by axis (`["x", "y", "z"]`).
+    pub names: &'a [&'a str],
+    /// The lengths the array form may have (its entries are axes 0, 1, …).
+    pub lens: &'a [usize],
+    /// What the array form holds, for messages ("2 or 3 components [vx, vy(, vz)]").
+    pub array: &'a str,
+    /// What the value is, for messages ("the post-impact velocity of the CG").
+    pub what: &'a str,
+}
+
+impl Validator<'_> {
+    /// A vector measured in any subset of its components with its σ
+    /// (`docs/case-format.md`): an array of `forms.lens` numbers (axes 0, 1,
+    /// …) with σ one number or one per component, or a table of named
+    /// components `{ x = 7.6, z = 0.4 }` with σ one number or a table with
+    /// the same keys. Returns (axis, measurement), axes increasing.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn components(
+        &self,
+        v: &Value,
+        sigma: Option<Value>,
+        key: &str,
+        sigma_key: &str,
+        forms: &ComponentForms,
+        unit: &str,
+        range: &Range,
+    ) -> Result<Vec<(usize, Measured)>, CaseError> {
+        let names = forms.names;
+        let table_form = format!(
+            "a table of the components measured {{ {} }} (any of them)",
+            names.join(", ")
+        );
+        match v {
+            Value::Array(a) => {
+                let mut x = Vec::with_capacity(a.len());
+                for (j, e) in a.iter().enumerate() {
+                    let k = format!("{key}[{j}]");
+                    // The element's type first, then its finiteness.
+                    let what = if matches!(e, Value::Float(_) | Value::Integer(_)) {
+                        "a finite number"
+                    } else {
+                        "a number"
+                    };
+                    x.push(self.number(e, &k, what)?);
+                }
+                let x = self.vector(
+                    &x,
+                    key,
+                    forms.lens,
+                    &format!("{} in {unit}, or {table_form}", forms.array),
+                )?;
+                self.range_all(&x, key, range)?;
+                if let Some(Value::Table(_)) = &sigma {
+                    return Err(self.err(
+                        sigma_key,
+                        format!(
+                            "expected a standard deviation in {unit} (> 0) or a list of {} for the array form of {}; a table of σ goes with a table of components",
+                            x.len(),
+                            key.rsplit('.').next().unwrap_or(key)
+                        ),
+                    ));
+                }
+                let s = self.sigmas(sigma, sigma_key, x.len(), unit, range)?;
+                Ok(x.iter()
+                    .zip(&s)
+                    .enumerate()
+                    .map(|(axis, (&value, &sigma))| (axis, Measured { value, sigma }))
+                    .collect())
+            }
+            Value::Table(t) => {
+                if t.is_empty() {
+                    return Err(self.err(
+                        key,
+                        format!(
+                            "expected {} as {table_form}, found an empty table",
+                            forms.what
+                        ),
+                    ));
+                }
+                self.table_keys(t, key, names)?;
+                let mut values = Vec::new();
+                for (axis, name) in names.iter().enumerate() {
+                    if let Some(x) = t.get(*name) {
+                        let k = format!("{key}.{name}");
+                        let x = self.number(x, &k, &format!("a finite number ({unit})"))?;
+                        self.range(x, &k, range)?;
+                        values.push((axis, *name, x));
+                    }
+                }
+                let given: Vec<&str> = values.iter().map(|(_, n, _)| *n).collect();
+                let expected = format!(
+                    "a standard deviation in {unit} (> 0) for every component, or a table with the keys of {} ({})",
+                    key.rsplit('.').next().unwrap_or(key),
+                    given.join(", ")
+                );
+                let sigma = self.required(sigma, sigma_key, &expected)?;
+                let sigmas: Vec<(String, f64)> = match &sigma {
+                    Value::Table(st) => {
+                        if let Some(bad) = st.keys().find(|k| !given.contains(&k.as_str())) {
+                            return Err(self.err(
+                                &format!("{sigma_key}.{bad}"),
+                                format!(
+                                    "unknown key: `{bad}` is not a component given in {key}; expected {expected}"
+                                ),
+                            ));
+                        }
+                        let mut out = Vec::new();
+                        for name in &given {
+                            let k = format!("{sigma_key}.{name}");
+                            let s = st.get(*name).ok_or_else(|| {
+                                self.err(&k, format!("missing; expected {expected}"))
+                            })?;
+                            out.push((k.clone(), self.number(s, &k, &expected)?));
+                        }
+                        out
+                    }
+                    Value::Array(_) => {
+                        return Err(self.err(
+                            sigma_key,
+                            format!(
+                                "expected {expected}, found a list: with a table of components the σ are one number or a table with the same keys"
+                            ),
+                        ));
+                    }
+                    other => {
+                        let s = self.number(other, sigma_key, &expected)?;
+                        given.iter().map(|_| (sigma_key.to_string(), s)).collect()
+                    }
+                };
+                let mut out = Vec::with_capacity(values.len());
+                for ((axis, _, value), (k, s)) in values.into_iter().zip(sigmas) {
+                    self.range_sigma(s, &k, range)?;
+                    if s <= 0.0 {
+                        return Err(self.err(
+                            &k,
+                            format!("expected a standard deviation in {unit} > 0, found {s}"),
+                        ));
+                    }
+                    out.push((axis, Measured { value, sigma: s }));
+                }
+                Ok(out)
+            }
+            other => Err(self.err(
+                key,
+                format!(
+                    "expected an array of {} in {unit}, or {table_form}, found {}",
+                    forms.array,
+                    describe(other)
+                ),
+            )),
+        }
+    }
+}

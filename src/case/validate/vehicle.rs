@@ -3,12 +3,13 @@
 
 use nalgebra::Vector3;
 
+use super::forms::ComponentForms;
 use super::{Input, Validator};
 use crate::case::diagnostics::clip;
 use crate::case::ranges;
 use crate::case::raw::{RawAfter, RawEdr, RawRunout, RawVehicle};
 use crate::case::{
-    After, AngularVelocity, CaseError, Evidence, InputKey, Measured, Quantity, Runout,
+    After, AngularVelocity, CaseError, Edr, Evidence, InputKey, Measured, Quantity, Runout,
     UncertainInput, Vehicle, VelocityFrame,
 };
 use crate::physics::RigidBody;
@@ -139,7 +140,13 @@ impl Validator<'_> {
             self.range_input(&input, &key, &ranges::INERTIA)?;
         }
         let speed = self.required(v.speed, &k("speed"), "a number (m/s) or { min, max }")?;
-        let speed = self.input(&speed, &k("speed"), "a number (m/s)", "m/s", true)?;
+        let (speed, recorded_speed) = match self.speed_window(&speed, &k("speed"))? {
+            Some((bounds, recorded)) => (bounds, Some(recorded)),
+            None => (
+                self.input(&speed, &k("speed"), "a number (m/s)", "m/s", true)?,
+                None,
+            ),
+        };
         self.range_input(&speed, &k("speed"), &ranges::SPEED)?;
         let speed = match speed {
             Input::Bounds { min, max } => Quantity::Bounded { min, max },
@@ -222,7 +229,7 @@ impl Validator<'_> {
                     })
             })
             .transpose()?;
-        let delta_v = match v.edr {
+        let edr = match v.edr {
             Some(e) => Some(self.edr(e, &k("edr"))?),
             None => None,
         };
@@ -279,7 +286,8 @@ impl Validator<'_> {
         let evidence = Evidence {
             runout,
             departure,
-            delta_v,
+            edr,
+            recorded_speed,
             deformation_energy,
             ees,
         };
@@ -301,6 +309,58 @@ impl Validator<'_> {
                 .map(|x| x.and_then(|x| self.range(x, &k("width"), &ranges::WIDTH)))
                 .transpose()?,
         })
+    }
+
+    /// `speed = { min, max, value, sigma }` (`docs/case-format.md`): an
+    /// unknown within `[min, max]` measured with σ (a recorder's pre-crash
+    /// speed). `None` for any other form (read by [`Validator::input`]);
+    /// a table mixing bounds and a measurement must have all four keys, and
+    /// the value must lie within the bounds.
+    fn speed_window(
+        &self,
+        v: &toml::Value,
+        key: &str,
+    ) -> Result<Option<(Input, Measured)>, CaseError> {
+        let toml::Value::Table(t) = v else {
+            return Ok(None);
+        };
+        let has = |k: &str| t.contains_key(k);
+        if !((has("min") || has("max")) && (has("value") || has("sigma"))) {
+            return Ok(None);
+        }
+        let forms = "{ min, max, value, sigma } in m/s: an unknown speed within [min, max] measured as value ± sigma";
+        self.table_keys(t, key, &["min", "max", "value", "sigma"])?;
+        for k in ["min", "max", "value", "sigma"] {
+            if !has(k) {
+                return Err(self.err(&format!("{key}.{k}"), format!("missing; expected {forms}")));
+            }
+        }
+        let pick = |keys: [&str; 2]| -> toml::Value {
+            toml::Value::Table(
+                keys.iter()
+                    .map(|k| (k.to_string(), t[*k].clone()))
+                    .collect(),
+            )
+        };
+        let bounds = self.input(&pick(["min", "max"]), key, "a number (m/s)", "m/s", true)?;
+        let Input::Bounds { min, max } = bounds else {
+            unreachable!("a {{ min, max }} table read with bounds allowed is bounds")
+        };
+        let table = pick(["value", "sigma"]);
+        let toml::Value::Table(vs) = &table else {
+            unreachable!("picked as a table")
+        };
+        let (value, sigma) = self.value_sigma(vs, key, "m/s", forms)?;
+        let m = self.range_measured(Measured { value, sigma }, key, &ranges::SPEED)?;
+        if !(min..=max).contains(&value) {
+            return Err(self.err(
+                &format!("{key}.value"),
+                format!(
+                    "expected the measured speed within [min, max] = [{min}, {max}] m/s, found {value}: bounds that exclude the measurement contradict it (to state a recorder that reads low, put the reading at min; docs/evidence.md, \"Recorded pre-crash speed\")"
+                ),
+            ));
+        }
+        Ok(Some((bounds, m)))
     }
 
     pub(super) fn runout(&self, r: RawRunout, key: &str) -> Result<Runout, CaseError> {
@@ -413,42 +473,59 @@ impl Validator<'_> {
         })
     }
 
-    pub(super) fn edr(&self, e: RawEdr, key: &str) -> Result<[Measured; 2], CaseError> {
+    pub(super) fn edr(&self, e: RawEdr, key: &str) -> Result<Edr, CaseError> {
         let k = |s: &str| format!("{key}.{s}");
         let dv = self.required(
-            e.delta_v,
+            e.delta_v.as_ref(),
             &k("delta_v"),
-            "[longitudinal, lateral] in m/s (body frame)",
+            "[longitudinal, lateral] in m/s (body frame), or the components recorded as { x = … } / { x = …, y = … }",
         )?;
-        let dv = self.vector(
-            &dv,
-            &k("delta_v"),
-            &[2],
-            "2 components [longitudinal, lateral] in m/s (body frame)",
-        )?;
-        self.range_all(&dv, &k("delta_v"), &ranges::DELTA_V)?;
-        let s = self.sigmas(
+        let components = self.components(
+            dv,
             e.delta_v_sigma,
+            &k("delta_v"),
             &k("delta_v_sigma"),
-            2,
+            &ComponentForms {
+                names: &["x", "y"],
+                lens: &[2],
+                array: "2 components [longitudinal, lateral]",
+                what: "the recorder's Δv (body frame: x longitudinal, y lateral)",
+            },
             "m/s",
             &ranges::DELTA_V,
         )?;
-        Ok([0, 1].map(|j| Measured {
-            value: dv[j],
-            sigma: s[j],
-        }))
+        let mut delta_v = [None; 2];
+        for (axis, m) in components {
+            delta_v[axis] = Some(m);
+        }
+        let position = match e.position {
+            Some(p) => {
+                let p = self.vector(
+                    &p,
+                    &k("position"),
+                    &[3],
+                    "[x, y, z] in m (body frame, from the CG): where the recorder module sits",
+                )?;
+                self.range_all(&p, &k("position"), &ranges::CONTACT)?;
+                Some(Vector3::new(p[0], p[1], p[2]))
+            }
+            None => None,
+        };
+        Ok(Edr { delta_v, position })
     }
 
     pub(super) fn after(&self, a: RawAfter, key: &str) -> Result<After, CaseError> {
         let k = |s: &str| format!("{key}.{s}");
-        let frame = match self
-            .required(a.frame, &k("frame"), "\"body\" or \"ground\"")?
-            .as_str()
-        {
-            "body" => VelocityFrame::Body,
-            "ground" => VelocityFrame::Ground,
-            other => {
+        if a.velocity.is_none() && a.speed.is_none() && a.angular_velocity.is_none() {
+            return Err(self.err(
+                key,
+                "empty: expected at least one measured component: velocity (with velocity_sigma), speed = { value, sigma } or angular_velocity (with angular_velocity_sigma)",
+            ));
+        }
+        let frame = match a.frame.as_deref() {
+            Some("body") => VelocityFrame::Body,
+            Some("ground") => VelocityFrame::Ground,
+            Some(other) => {
                 return Err(self.err(
                     &k("frame"),
                     format!(
@@ -457,31 +534,60 @@ impl Validator<'_> {
                     ),
                 ));
             }
+            None if a.velocity.is_some() => {
+                return Err(self.err(
+                    &k("frame"),
+                    "missing; expected \"body\" or \"ground\": the frame of velocity",
+                ));
+            }
+            // No velocity: the frame enters nothing.
+            None => VelocityFrame::Ground,
         };
-        let velocity = self.required(
-            a.velocity,
-            &k("velocity"),
-            "[vx, vy] or [vx, vy, vz] in m/s",
-        )?;
-        let velocity = self.vector(
-            &velocity,
-            &k("velocity"),
-            &[2, 3],
-            "2 or 3 components [vx, vy(, vz)] in m/s",
-        )?;
-        self.range_all(&velocity, &k("velocity"), &ranges::SPEED)?;
-        let vs = self.sigmas(
-            a.velocity_sigma,
-            &k("velocity_sigma"),
-            velocity.len(),
-            "m/s",
-            &ranges::SPEED,
-        )?;
-        let velocity = velocity
-            .iter()
-            .zip(&vs)
-            .map(|(&value, &sigma)| Measured { value, sigma })
-            .collect();
+        let components = match &a.velocity {
+            Some(v) => self.components(
+                v,
+                a.velocity_sigma,
+                &k("velocity"),
+                &k("velocity_sigma"),
+                &ComponentForms {
+                    names: &["x", "y", "z"],
+                    lens: &[2, 3],
+                    array: "2 or 3 components [vx, vy(, vz)]",
+                    what: "the post-impact velocity of the CG",
+                },
+                "m/s",
+                &ranges::SPEED,
+            )?,
+            None => {
+                if a.velocity_sigma.is_some() {
+                    return Err(self.err(&k("velocity_sigma"), "given without velocity"));
+                }
+                if a.frame.is_some() {
+                    return Err(self.err(
+                        &k("frame"),
+                        "given without velocity: it names the frame of the velocity components (a speed is horizontal and the rates are about body axes in any case)",
+                    ));
+                }
+                vec![]
+            }
+        };
+        let speed = match &a.speed {
+            Some(v) => {
+                let m = self.measured(v, &k("speed"), "m/s")?;
+                if m.value < 0.0 {
+                    return Err(self.err(
+                        &k("speed.value"),
+                        format!(
+                            "expected the horizontal speed of the CG in m/s (≥ 0, a magnitude; a direction is `departure`), found {}",
+                            m.value
+                        ),
+                    ));
+                }
+                Some(self.range_measured(m, &k("speed"), &ranges::SPEED)?)
+            }
+            None => None,
+        };
+        let (velocity_axes, velocity) = components.into_iter().unzip();
         let angular_velocity = match a.angular_velocity {
             None => {
                 if a.angular_velocity_sigma.is_some() {
@@ -521,6 +627,8 @@ impl Validator<'_> {
         Ok(After {
             frame,
             velocity,
+            velocity_axes,
+            speed,
             angular_velocity,
         })
     }

@@ -101,8 +101,12 @@ pub(super) fn ci_list(
 
 /// Whether a measurement is a speed or velocity (shown in km/h too).
 pub(super) fn is_velocity(o: &Observable) -> bool {
-    matches!(o, Observable::Velocity { .. } | Observable::DeltaV { .. })
-        || matches!(o, Observable::Prior(k) if k.display_unit().1 == "m/s")
+    matches!(
+        o,
+        Observable::Velocity { .. }
+            | Observable::DeltaV { .. }
+            | Observable::HorizontalSpeed { .. }
+    ) || matches!(o, Observable::Prior(k) if k.display_unit().1 == "m/s")
 }
 
 pub(super) fn interval_text(i: &Interval) -> String {
