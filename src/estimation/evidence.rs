@@ -317,6 +317,125 @@ rotation = { value = -60.0, sigma = 5.0 }
         assert_eq!((seen_angular, seen_cartesian), (8, 10));
     }
 
+    /// The post-impact speed magnitude, the departure below and above its
+    /// speed floor, and the EDR Δv at a module off the CG (affine): values
+    /// and gradients against `predict` and its differences.
+    #[test]
+    fn speed_magnitude_and_slow_departure_agree_with_predict() {
+        let text = r#"
+name = "speed"
+model = "rigid3d"
+[[vehicles]]
+label = "A"
+mass = 1500.0
+inertia = [500.0, 2400.0, 2600.0]
+speed = { min = 0.0, max = 60.0 }
+heading = 20.0
+contact = [2.1, 0.5, 0.1]
+departure = { value = 170.0, sigma = 3.0 }
+[vehicles.after]
+speed = { value = 4.0, sigma = 0.1 }
+[vehicles.edr]
+delta_v = { x = -9.0 }
+delta_v_sigma = 0.3
+position = [-0.4, 0.3, 0.2]
+[[vehicles]]
+label = "B"
+mass = 1200.0
+inertia = [400.0, 1800.0, 2000.0]
+speed = { min = 0.0, max = 60.0 }
+heading = -150.0
+contact = [1.9, -0.4, 0.0]
+departure = { value = -40.0, sigma = 3.0 }
+[vehicles.after]
+speed = { value = 0.5, sigma = 0.1 }
+"#;
+        let case = case::from_str(text, Path::new("speed.toml")).unwrap();
+        let p = Problem::assemble(&case).unwrap().angular();
+        assert!(p.edr_positions[0].is_some());
+        // Vehicle A leaves at several m/s; vehicle B at a few dm/s, below the
+        // departure's speed floor (1 m/s), where its course residual is scaled.
+        let outer = [-0.3, 0.05];
+        // From a nominal point, move q along the gradients of B's (v'_x, v'_y)
+        // until they are (0.3, −0.2) m/s (exact: the map is affine).
+        let maps = InnerMaps::new(&p, &outer);
+        let b = &maps.vehicles[1].post;
+        let q0 = DVector::from_vec(vec![17.0, 12.0, 15_000.0]);
+        let m = nalgebra::Matrix2::new(
+            b[0].g.dot(&b[0].g),
+            b[0].g.dot(&b[1].g),
+            b[1].g.dot(&b[0].g),
+            b[1].g.dot(&b[1].g),
+        );
+        let r = nalgebra::Vector2::new(0.3 - b[0].at(&q0), -0.2 - b[1].at(&q0));
+        let ab = m.lu().solve(&r).unwrap();
+        let q = &q0 + &b[0].g * ab.x + &b[1].g * ab.y;
+        let q = [q[0], q[1], q[2]];
+        let s = p.state(&outer, &q);
+        let o = p.outcome(&s);
+        let vb = o.after[1].motion.velocity;
+        assert!(vb.x.hypot(vb.y) > 0.0 && vb.x.hypot(vb.y) < 1.0, "{vb}");
+        // 2 speeds, 2 departures.
+        assert_eq!(check(&p, &outer, &q), 4);
+    }
+
+    /// At a post-impact speed of exactly zero |v| has no gradient; the one
+    /// taken is a subgradient of the largest norm, finite, and the course
+    /// residual is zero there.
+    #[test]
+    fn the_speed_magnitude_at_rest_has_a_finite_subgradient() {
+        let text = r#"
+name = "stopped"
+model = "rigid3d"
+[impact]
+normal = 0.0
+[[vehicles]]
+label = "Car"
+mass = 1500.0
+inertia = [500.0, 2400.0, 2600.0]
+heading = 0.0
+contact = [2.0, 0.0, 0.0]
+speed = { min = 0.0, max = 60.0 }
+departure = { value = 90.0, sigma = 10.0 }
+[vehicles.after]
+speed = { value = 0.1, sigma = 0.2 }
+[vehicles.edr]
+delta_v = { x = -15.0 }
+delta_v_sigma = 0.3
+[[vehicles]]
+label = "Barrier"
+kind = "fixed"
+"#;
+        let case = case::from_str(text, Path::new("stopped.toml")).unwrap();
+        let p = Problem::assemble(&case).unwrap();
+        assert!(p.cartesian);
+        // 10 m/s into the barrier, S_n = m·10 on the barrier: v' = 0 exactly.
+        let q = DVector::from_vec(vec![10.0, 15_000.0, 0.0, 0.0]);
+        let maps = InnerMaps::new(&p, &[]);
+        let mut seen = 0;
+        for m in &p.measurements {
+            let Some((v, g)) = maps.nonlinear(m.observable, m.value, &q) else {
+                continue;
+            };
+            seen += 1;
+            assert!(g.iter().all(|x| x.is_finite()), "{}: {g}", m.label);
+            match m.observable {
+                Observable::HorizontalSpeed { .. } => {
+                    assert_eq!(v, 0.0);
+                    // v'_x = v − S_n/m, v'_y = −S_t/m: J Jᵀ = diag(1 + 1/m², 1/m²),
+                    // its leading direction x, so g = ∇v'_x = (1, −1/m, 0, 0).
+                    let want = [1.0, -1.0 / 1500.0, 0.0, 0.0];
+                    for j in 0..4 {
+                        assert!((g[j] - want[j]).abs() < 1e-12, "{g}");
+                    }
+                }
+                Observable::Departure { .. } => assert_eq!(v, m.value),
+                _ => {}
+            }
+        }
+        assert_eq!(seen, 2);
+    }
+
     /// Checks every nonlinear row's value and gradient at `(outer, q)`;
     /// returns how many rows were nonlinear.
     fn check(p: &Problem, outer: &[f64], q: &[f64]) -> usize {
