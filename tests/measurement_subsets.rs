@@ -428,6 +428,32 @@ fn a_car_stopped_by_a_barrier_with_speed_and_course_measured() {
         "{:?}",
         r.warnings
     );
+    // The estimate leaves the car below the course's speed floor: said too.
+    assert!(
+        r.warnings.iter().any(|w| w.contains("only partly defined")),
+        "{:?}",
+        r.warnings
+    );
+}
+
+/// The planar model takes the plan view of the module's position: its
+/// height needs no roll or pitch rate, which that model does not predict.
+#[test]
+fn a_planar_edr_module_is_taken_in_plan_view() {
+    let text = two_vehicles(
+        "[vehicles.after]\nframe = \"body\"\nvelocity = [12.4, 6.1]\nvelocity_sigma = 0.05\n",
+        "[vehicles.edr]\ndelta_v = [-12.0, 4.6]\ndelta_v_sigma = 0.1\nposition = [-0.5, 0.3, 0.2]\n",
+        None,
+        true,
+    )
+    .replace("model = \"rigid3d\"", "model = \"planar\"");
+    let p = Problem::from_case(&read(&text)).unwrap();
+    assert_eq!(p.edr_positions[1], Some(Vector3::new(-0.5, 0.3, 0.0)));
+    assert!(
+        p.unused.iter().all(|u| !u.key.contains("edr")),
+        "{:?}",
+        p.unused
+    );
 }
 
 // ---- predictions by hand ----
