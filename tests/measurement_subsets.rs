@@ -204,20 +204,28 @@ fn one_velocity_component_of_the_saloon_with_the_van_measured() {
 
 #[test]
 fn a_post_impact_speed_magnitude_alone() {
+    // The one nonlinear new row: five noise draws, each must hold the truth.
     let c = truth();
-    let mut g = SplitMix64::new(7);
-    let v = c.after()[1].velocity;
-    let speed = noisy(&mut g, v.x.hypot(v.y), 0.05);
-    let saloon = format!("[vehicles.after]\nspeed = {{ value = {speed}, sigma = 0.05 }}\n");
-    let r = run(&two_vehicles(
-        &van_after(&mut g, &c, true),
-        &saloon,
-        None,
-        true,
-    ));
-    assert_eq!(r.status, Status::Converged, "{}", r.status_detail);
-    assert!(used(&r, "vehicles[1].after.speed"));
-    holds_both(&r);
+    for seed in 7..12 {
+        let mut g = SplitMix64::new(seed);
+        let v = c.after()[1].velocity;
+        let speed = noisy(&mut g, v.x.hypot(v.y), 0.05);
+        let saloon = format!("[vehicles.after]\nspeed = {{ value = {speed}, sigma = 0.05 }}\n");
+        let r = run(&two_vehicles(
+            &van_after(&mut g, &c, true),
+            &saloon,
+            None,
+            true,
+        ));
+        assert_eq!(
+            r.status,
+            Status::Converged,
+            "seed {seed}: {}",
+            r.status_detail
+        );
+        assert!(used(&r, "vehicles[1].after.speed"));
+        holds_both(&r);
+    }
 }
 
 /// The saloon's yaw rate alone says nothing of its own speed: the
