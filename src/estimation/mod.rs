@@ -118,6 +118,7 @@ pub fn reconstruct_with(
         {
             targets.push((profile::Target::Theta, r.azimuth.sigma));
         }
+        let mut open_speeds: Vec<(usize, result::Interval)> = Vec::new();
         for (t, sigma) in targets {
             if let Some(p) = profile::profile(&problem, &search, t, sigma, settings) {
                 if let Some((lo, hi)) = p.interval {
@@ -144,6 +145,9 @@ pub fn reconstruct_with(
                                 e.sigma = None;
                                 e.intervals.retain(|i| i.method != result::CiMethod::Linear);
                             }
+                            if iv.open.0 || iv.open.1 {
+                                open_speeds.push((i, iv));
+                            }
                             e.intervals.push(iv)
                         }
                         profile::Target::Theta => r.theta.intervals.push(iv),
@@ -152,6 +156,43 @@ pub fn reconstruct_with(
                 }
                 r.profiles.push(p);
             }
+        }
+        // A speed whose 95 % profile runs to a bound of the case is decided
+        // there by the bound, not by the data: never "converged" with a ±
+        // (issue 9: a converged answer with the profile [6.42, 100] m/s).
+        if r.status == Status::Converged && !open_speeds.is_empty() {
+            let what: Vec<String> = open_speeds
+                .iter()
+                .map(|(i, iv)| {
+                    let ends = match iv.open {
+                        (true, true) => "both its bounds",
+                        (true, false) => "its lower bound",
+                        _ => "its upper bound",
+                    };
+                    format!(
+                        "speed {} ({}) is not decided by the data within [{:.3}, {:.3}] m/s: its 95 % profile runs to {ends}",
+                        i + 1,
+                        r.vehicles[*i].label,
+                        iv.lo,
+                        iv.hi
+                    )
+                })
+                .collect();
+            for (i, _) in &open_speeds {
+                let e = &mut r.vehicles[*i].speed;
+                e.sigma = None;
+                e.intervals.retain(|i| i.method != result::CiMethod::Linear);
+            }
+            r.status = Status::BoundLimited;
+            r.status_detail = if r.pins.is_empty() {
+                format!("{}; the range, not a ± , is the answer", what.join("; "))
+            } else {
+                format!(
+                    "{}; the range, not a ± , is the answer; one more measurement would pin it: {}",
+                    what.join("; "),
+                    r.pins.join(", or ")
+                )
+            };
         }
     }
     if let Some((n, seed)) = u.monte_carlo {

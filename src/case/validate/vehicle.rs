@@ -11,8 +11,8 @@ use crate::case::diagnostics::clip;
 use crate::case::ranges;
 use crate::case::raw::{RawAfter, RawEdr, RawRunout, RawVehicle};
 use crate::case::{
-    After, AngularVelocity, CaseError, ContactBounds, Edr, Evidence, InputKey, Measured,
-    Quantity, Runout, UncertainInput, Vehicle, VelocityFrame,
+    After, AngularVelocity, CaseError, ContactBounds, Edr, Evidence, InputKey, Measured, Quantity,
+    Runout, UncertainInput, Vehicle, VelocityFrame,
 };
 use crate::physics::RigidBody;
 use crate::physics::runout;
