@@ -1,5 +1,57 @@
-//! Unit conversions between what people read (km/h, degrees) and what the code
-//! computes in (SI, radians). See `docs/conventions.md`, "Units".
+//! Unit conversions between what people read (km/h, degrees, US customary
+//! units) and what the code computes in (SI, radians). See
+//! `docs/conventions.md`, "Units", and `docs/case-format.md`, "Units".
+//!
+//! The US customary factors are exact by definition: NIST Special
+//! Publication 811 (2008), "Guide for the Use of the International System of
+//! Units", Appendix B.8 and B.9 (the international foot and the avoirdupois
+//! pound of 1959; the pound-force from the standard acceleration of gravity
+//! g₀ = 9.80665 m/s², adopted by the 3rd CGPM, 1901).
+
+/// The international foot in metres, exactly (NIST SP 811, B.8).
+pub const FOOT: f64 = 0.3048;
+/// The inch in metres, exactly: 1/12 ft (NIST SP 811, B.8).
+pub const INCH: f64 = 0.0254;
+/// The international mile in metres, exactly: 5280 ft (NIST SP 811, B.8).
+pub const MILE: f64 = 1609.344;
+/// The mile per hour in m/s, exactly: 1609.344/3600 (NIST SP 811, B.8).
+pub const MPH: f64 = MILE / 3600.0;
+/// The avoirdupois pound (lb, lbm) in kg, exactly (NIST SP 811, B.8).
+pub const POUND: f64 = 0.45359237;
+/// Standard acceleration of gravity g₀ in m/s², exactly (NIST SP 811, B.8,
+/// footnote to the kilogram-force; 3rd CGPM 1901).
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+/// The pound-force in N, exactly lb · g₀ = 4.448 221 615 260 5 N (NIST SP 811, B.8).
+pub const POUND_FORCE: f64 = POUND * STANDARD_GRAVITY;
+/// The slug in kg: 1 lbf·s²/ft = 14.593 90… kg (NIST SP 811, B.8).
+pub const SLUG: f64 = POUND_FORCE / FOOT;
+/// The foot pound-force in J: 1.355 818… J (NIST SP 811, B.8).
+pub const FOOT_POUND_FORCE: f64 = FOOT * POUND_FORCE;
+
+/// Metres per second to miles per hour.
+pub fn mph(mps: f64) -> f64 {
+    mps / MPH
+}
+
+/// Metres to feet.
+pub fn feet(m: f64) -> f64 {
+    m / FOOT
+}
+
+/// Kilograms to pounds (lbm).
+pub fn pounds(kg: f64) -> f64 {
+    kg / POUND
+}
+
+/// Newton-seconds to pound-force seconds.
+pub fn lbf_s(ns: f64) -> f64 {
+    ns / POUND_FORCE
+}
+
+/// Joules to foot pound-force.
+pub fn ft_lbf(j: f64) -> f64 {
+    j / FOOT_POUND_FORCE
+}
 
 /// Metres per second to kilometres per hour.
 pub fn kmh(mps: f64) -> f64 {
@@ -52,6 +104,22 @@ mod tests {
         assert_eq!(normalize_deg(-190.0), 170.0);
         assert_eq!(normalize_deg(370.0), 10.0);
         assert_eq!(normalize_deg(-0.0), 0.0);
+    }
+
+    #[test]
+    fn us_customary_factors_are_nist_sp_811() {
+        // NIST SP 811, B.9: pound-force 4.448 222 N, slug 1.459 390 E+01 kg,
+        // foot pound-force 1.355 818 J, mile per hour 4.4704 E-01 m/s (exact).
+        assert!((POUND_FORCE - 4.4482216152605).abs() < 1e-13);
+        assert!((SLUG - 14.59390293720636).abs() < 1e-11);
+        assert!((FOOT_POUND_FORCE - 1.3558179483314004).abs() < 1e-14);
+        assert!((MPH - 0.44704).abs() < 1e-15);
+        // 25 m/s = 55.923 mph; 3451 lb = 1565.347 kg.
+        assert!((mph(25.0) - 55.92340730136006).abs() < 1e-9);
+        assert!((pounds(1565.34726887) - 3451.0).abs() < 1e-9);
+        assert!((feet(0.3048) - 1.0).abs() < 1e-15);
+        assert!((lbf_s(4.4482216152605) - 1.0).abs() < 1e-15);
+        assert!((ft_lbf(1.3558179483314004) - 1.0).abs() < 1e-15);
     }
 
     #[test]

@@ -199,8 +199,9 @@ fn string_for_mass() {
         &text,
         "vehicles[0].mass",
         &[
-            "expected a number",
-            "found the string \"2895.0\"",
+            "or a string \"<number> <unit>\" with a unit of mass",
+            "found the string \"2895.0\", not \"<number> <unit>\"",
+            "accepted units of mass: kg, lb, slug",
             "line 25",
         ],
     );
@@ -413,7 +414,9 @@ fn string_in_velocity() {
         "string-velocity",
         &text,
         "vehicles[0].after.velocity[1]",
-        &["expected a number", "found the string \"-3.13\""],
+        // A string among bare numbers: an array is all strings with units
+        // or all bare numbers (docs/case-format.md, "Units").
+        &["never mixed", "found the string \"-3.13\""],
     );
 }
 
@@ -524,7 +527,10 @@ fn wrong_frame() {
         "wrong-frame",
         &text,
         "vehicles[0].after.frame",
-        &["expected \"body\" or \"ground\"", "found \"world\""],
+        &[
+            "expected \"body\" (ISO 8855), \"sae\" (body, SAE J211 axes) or \"ground\"",
+            "found \"world\"",
+        ],
     );
 }
 
@@ -1601,7 +1607,8 @@ fn unknown_key_and_wrong_type_are_located() {
         )]),
         "vehicles[0].after.velocity[1]",
         &[
-            "expected a number, found the string \"x\"",
+            "expected a bare number in m/s, as `vehicles[0].after.velocity[0]`",
+            "never mixed; found the string \"x\"",
             "line 32, column 19",
         ],
     );

@@ -5,7 +5,8 @@
 //! `parse` reads (bytes → text → raw → case); `diagnostics` turns reader
 //! errors into located messages; `raw` mirrors the keys; `validate` checks
 //! meaning, units and shapes by section; `ranges` holds the accepted and
-//! plausible range of each kind of number.
+//! plausible range of each kind of number; `units` the units a number may
+//! be written in (`"35 mph"`).
 
 mod diagnostics;
 mod error;
@@ -13,6 +14,7 @@ mod parse;
 pub(crate) mod ranges;
 pub mod raw;
 pub mod synthetic;
+mod units;
 mod validate;
 
 use std::path::{Path, PathBuf};

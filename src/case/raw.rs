@@ -43,15 +43,15 @@ pub struct RawCase {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawTruth {
-    /// `[v1, v2]`, m/s.
+    /// `[v1, v2]`, m/s (or strings with units, `docs/case-format.md`, "Units").
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub speeds: Option<Vec<f64>>,
-    /// `[h1, h2]`, degrees.
+    pub speeds: Option<Vec<Value>>,
+    /// `[h1, h2]`, degrees (or strings with units).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub headings: Option<Vec<f64>>,
-    /// `[n, t, b]`, N·s.
+    pub headings: Option<Vec<Value>>,
+    /// `[n, t, b]`, N·s (or strings with units).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub impulse: Option<Vec<f64>>,
+    pub impulse: Option<Vec<Value>>,
 }
 
 /// `[protocol]`: what a simulator's protocol states, recorded but not fitted.
@@ -97,9 +97,9 @@ pub struct RawImpact {
     /// Heading of n, degrees: a number or an uncertain input.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub normal: Option<Value>,
-    /// `[S_n, S_t, S_b]`, N·s, for `forward`.
+    /// `[S_n, S_t, S_b]`, N·s (or strings with units), for `forward`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub impulse_vector: Option<Vec<f64>>,
+    pub impulse_vector: Option<Vec<Value>>,
     /// θ = S_n/S_t, for `forward`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub theta: Option<f64>,
@@ -149,6 +149,10 @@ pub struct RawVehicle {
     /// `[x, y, z]`, m, body frame, relative to the CG; each a number or an uncertain input.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact: Option<Vec<Value>>,
+    /// The axes of the vehicle's body-frame inputs (`contact`): `"iso"`
+    /// (ISO 8855, the default) or `"sae"` (SAE J211, `docs/conventions.md`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
     /// Post-impact measurements.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub after: Option<RawAfter>,
@@ -167,33 +171,37 @@ pub struct RawVehicle {
     /// Deformation energy, J: `{ value, sigma }`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deformation_energy: Option<Value>,
-    /// Overall length, m (> 0), for the report's sketch.
+    /// Overall length, m (> 0) or a string with a unit, for the report's sketch.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub length: Option<f64>,
-    /// Overall width, m (> 0), for the report's sketch.
+    pub length: Option<Value>,
+    /// Overall width, m (> 0) or a string with a unit, for the report's sketch.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub width: Option<f64>,
+    pub width: Option<Value>,
 }
 
 /// `[vehicles.after]`.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawAfter {
-    /// `"body"` or `"ground"`.
+    /// `"body"` (ISO 8855), `"sae"` (body, SAE J211 axes) or `"ground"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame: Option<String>,
-    /// m/s, 2 or 3 components.
+    /// m/s (or strings with units), 2 or 3 components.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<Vec<f64>>,
+    pub velocity: Option<Vec<Value>>,
     /// m/s: one number or one per component.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub velocity_sigma: Option<Value>,
-    /// rad/s, body axes: 3 components, or 1 (yaw).
+    /// rad/s (or strings with units), body axes: 3 components, or 1 (yaw).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub angular_velocity: Option<Vec<f64>>,
+    pub angular_velocity: Option<Vec<Value>>,
     /// rad/s: one number or one per component.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub angular_velocity_sigma: Option<Value>,
+    /// The axes of `angular_velocity`: `"iso"` or `"sae"`; default `"sae"`
+    /// with `frame = "sae"`, else `"iso"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angular_velocity_frame: Option<String>,
 }
 
 /// `[vehicles.runout]`.
@@ -224,9 +232,12 @@ pub struct RawRunout {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawEdr {
-    /// `[longitudinal, lateral]`, m/s, body frame.
+    /// The axes of `delta_v`: `"iso"` (the default) or `"sae"`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub delta_v: Option<Vec<f64>>,
+    pub frame: Option<String>,
+    /// `[longitudinal, lateral]`, m/s (or strings with units), body frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_v: Option<Vec<Value>>,
     /// m/s: one number or two.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_v_sigma: Option<Value>,
@@ -252,7 +263,7 @@ pub fn keys_at(path: &[&str]) -> Option<&'static [&'static str]> {
 
 const STRING: &str = "a string";
 const NUMBER: &str = "a number";
-const NUMBERS: &str = "an array of numbers";
+const NUMBERS: &str = "an array of numbers, or of strings with units";
 const TABLE: &str = "a table";
 
 /// What the key at `path` (table and key names, no indices) holds, or with
@@ -274,15 +285,17 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["vehicles", "label"] => STRING,
         ["vehicles", "inertia" | "contact"] => "an array",
         ["vehicles", "after" | "runout" | "edr"] => TABLE,
-        ["vehicles", "length" | "width"] => NUMBER,
-        ["vehicles", "after", "frame"] => STRING,
+        ["vehicles", "frame"] => STRING,
+        ["vehicles", "after", "frame" | "angular_velocity_frame"] => STRING,
+        ["vehicles", "edr", "frame"] => STRING,
         ["vehicles", "after", "velocity" | "angular_velocity"] => NUMBERS,
         ["vehicles", "edr", "delta_v"] => NUMBERS,
         _ => return None,
     };
+    // The elements of an array of numbers may be strings with units: they
+    // are read (and their errors given) in validation.
     match (element, whole) {
         (false, w) => Some(w),
-        (true, NUMBERS) => Some(NUMBER),
         (true, _) => None,
     }
 }
@@ -328,7 +341,7 @@ mod tests {
         );
         let vehicle = keys_at(&["vehicles"]).unwrap();
         assert!(vehicle.contains(&"mass") && vehicle.contains(&"runout"));
-        assert_eq!(vehicle.len(), 15);
+        assert_eq!(vehicle.len(), 16);
         assert_eq!(keys_at(&["vehicles", "mass"]), None);
     }
 
@@ -336,8 +349,14 @@ mod tests {
     fn every_typed_key_says_what_it_holds() {
         assert_eq!(expected_at(&["model"], false), Some("a string"));
         assert_eq!(
-            expected_at(&["vehicles", "after", "velocity"], true),
-            Some("a number")
+            expected_at(&["vehicles", "after", "velocity"], false),
+            Some("an array of numbers, or of strings with units")
+        );
+        // Its elements may be strings with units: checked in validation.
+        assert_eq!(expected_at(&["vehicles", "after", "velocity"], true), None);
+        assert_eq!(
+            expected_at(&["vehicles", "edr", "frame"], false),
+            Some("a string")
         );
         // A key of several forms is checked in validation, not here.
         assert_eq!(expected_at(&["vehicles", "mass"], false), None);

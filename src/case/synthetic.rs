@@ -56,7 +56,7 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
             vehicles.push(RawVehicle {
                 label: Some(v.label.clone()),
                 kind: Some("fixed".into()),
-                width: v.width,
+                width: v.width.map(Value::Float),
                 ..RawVehicle::default()
             });
             continue;
@@ -75,10 +75,16 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
         // The planar model's data: plan-view velocity and yaw rate only.
         let planar = case.model == super::ModelKind::Planar;
         let (n_velocity, axes) = if planar { (2, 2..3) } else { (3, 0..3) };
-        let velocity = (0..n_velocity).map(|k| noisy(vel[k], opts.noise)).collect();
+        let velocity = (0..n_velocity)
+            .map(|k| Value::Float(noisy(vel[k], opts.noise)))
+            .collect();
         let (angular_velocity, angular_velocity_sigma) = match after[i].angular_velocity {
             Some(w) => (
-                Some(axes.clone().map(|k| noisy(w[k], opts.noise)).collect()),
+                Some(
+                    axes.clone()
+                        .map(|k| Value::Float(noisy(w[k], opts.noise)))
+                        .collect(),
+                ),
                 Some(Value::Float(opts.sigma)),
             ),
             None => (None, None),
@@ -102,9 +108,10 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
                 velocity_sigma: Some(Value::Float(opts.sigma)),
                 angular_velocity,
                 angular_velocity_sigma,
+                ..RawAfter::default()
             }),
-            length: v.length,
-            width: v.width,
+            length: v.length.map(Value::Float),
+            width: v.width.map(Value::Float),
             ..RawVehicle::default()
         });
     }
@@ -136,15 +143,22 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
         )),
         model: Some(case.model.name().into()),
         truth: Some(RawTruth {
-            speeds: Some(speeds.collect()),
+            speeds: Some(speeds.map(Value::Float).collect()),
             headings: Some(
                 collision
                     .before
                     .iter()
-                    .map(|m| tidy_deg(m.heading))
+                    .map(|m| Value::Float(tidy_deg(m.heading)))
                     .collect(),
             ),
-            impulse: Some(collision.impulse.ntb.iter().copied().collect()),
+            impulse: Some(
+                collision
+                    .impulse
+                    .ntb
+                    .iter()
+                    .map(|x| Value::Float(*x))
+                    .collect(),
+            ),
         }),
         protocol: None,
         priors: None,
@@ -291,8 +305,12 @@ pub fn add_evidence(raw: &mut RawCase, collision: &Collision, opts: &EvidenceOpt
             );
             let s = 0.3;
             v.edr = Some(RawEdr {
-                delta_v: Some(vec![noisy(dv.x, s), noisy(dv.y, s)]),
+                delta_v: Some(vec![
+                    Value::Float(noisy(dv.x, s)),
+                    Value::Float(noisy(dv.y, s)),
+                ]),
                 delta_v_sigma: Some(Value::Float(s)),
+                ..RawEdr::default()
             });
         }
         if has(EvidenceKind::Ees) && dissipated > 0.0 {

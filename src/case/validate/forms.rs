@@ -5,6 +5,7 @@ use toml::Value;
 
 use super::{Validator, describe};
 use crate::case::ranges::Range;
+use crate::case::units::Kind;
 use crate::case::{CaseError, InputKey, Measured, Quantity, Spread, UncertainInput};
 
 /// The forms an input number can take.
@@ -14,6 +15,25 @@ pub(crate) enum Input {
     Bounds { min: f64, max: f64 },
     Normal { value: f64, sigma: f64 },
     Uniform { lo: f64, hi: f64 },
+}
+
+impl Input {
+    /// The same input with the opposite sign (a component read in axes of
+    /// the opposite direction): bounds and a uniform range swap their ends.
+    pub(crate) fn negated(self) -> Input {
+        match self {
+            Input::Exact(x) => Input::Exact(-x),
+            Input::Bounds { min, max } => Input::Bounds {
+                min: -max,
+                max: -min,
+            },
+            Input::Normal { value, sigma } => Input::Normal {
+                value: -value,
+                sigma,
+            },
+            Input::Uniform { lo, hi } => Input::Uniform { lo: -hi, hi: -lo },
+        }
+    }
 }
 
 impl Validator<'_> {
@@ -40,6 +60,9 @@ impl Validator<'_> {
             Value::Float(_) | Value::Integer(_) => {
                 return Ok(Input::Exact(self.number(v, key, &forms)?));
             }
+            Value::String(_) if Kind::of_case_unit(unit).is_some() => {
+                return Ok(Input::Exact(self.number_in(v, key, unit, &forms)?.0));
+            }
             other => {
                 let lead = if forms.starts_with("a number") {
                     ""
@@ -53,18 +76,23 @@ impl Validator<'_> {
             }
         };
         let keys: Vec<&str> = t.keys().map(String::as_str).collect();
-        let get = |k: &str| -> Result<f64, CaseError> {
+        let entry = |k: &str| -> Result<(String, &Value), CaseError> {
             let key = format!("{key}.{k}");
             let x = t
                 .get(k)
                 .ok_or_else(|| self.err(&key, format!("missing; expected {forms}")))?;
-            self.number(x, &key, &format!("a finite number ({unit})"))
+            Ok((key, x))
+        };
+        let get = |k: &str| -> Result<(f64, Option<f64>), CaseError> {
+            let (key, x) = entry(k)?;
+            self.number_in(x, &key, unit, &format!("a finite number ({unit})"))
         };
         let mut sorted = keys.clone();
         sorted.sort_unstable();
         match sorted[..] {
             ["max", "min"] if bounds => {
-                let (min, max) = (get("min")?, get("max")?);
+                self.same_form(&[entry("min")?, entry("max")?], key, unit)?;
+                let (min, max) = (get("min")?.0, get("max")?.0);
                 if min > max {
                     return Err(self.err(
                         key,
@@ -74,8 +102,10 @@ impl Validator<'_> {
                 Ok(Input::Bounds { min, max })
             }
             ["sigma", "value"] => {
-                let value = get("value")?;
-                let sigma = get("sigma")?;
+                let (value, factor) = get("value")?;
+                let (sk, sv) = entry("sigma")?;
+                let sigma =
+                    self.sigma_in(sv, &sk, unit, factor, &format!("a finite number ({unit})"))?;
                 if sigma <= 0.0 {
                     return Err(self.err(
                         &format!("{key}.sigma"),
@@ -95,16 +125,11 @@ impl Validator<'_> {
                         format!("expected [lo, hi] in {unit}, found {} value(s)", a.len()),
                     ));
                 }
-                let lo = self.number(
-                    &a[0],
-                    &format!("{k}[0]"),
-                    &format!("a finite number ({unit})"),
-                )?;
-                let hi = self.number(
-                    &a[1],
-                    &format!("{k}[1]"),
-                    &format!("a finite number ({unit})"),
-                )?;
+                let (k0, k1) = (format!("{k}[0]"), format!("{k}[1]"));
+                self.same_form(&[(k0.clone(), &a[0]), (k1.clone(), &a[1])], &k, unit)?;
+                let expected = format!("a finite number ({unit})");
+                let lo = self.number_in(&a[0], &k0, unit, &expected)?.0;
+                let hi = self.number_in(&a[1], &k1, unit, &expected)?.0;
                 if lo >= hi {
                     return Err(self.err(&k, format!("expected lo < hi, found [{lo}, {hi}]")));
                 }
@@ -201,15 +226,19 @@ impl Validator<'_> {
     }
 
     /// σ: one number for all components or one per component, each > 0
-    /// and no wider than `range`.
+    /// and no wider than `range`. `factors` holds each component's unit
+    /// (from [`Validator::vector`]): a bare σ is in the unit of its
+    /// component, a string carries its own; a list is all strings or all
+    /// bare numbers.
     pub(super) fn sigmas(
         &self,
         v: Option<Value>,
         key: &str,
-        n: usize,
+        factors: &[Option<f64>],
         unit: &str,
         range: &Range,
     ) -> Result<Vec<f64>, CaseError> {
+        let n = factors.len();
         let expected = format!("a standard deviation in {unit} (> 0), or a list of {n}");
         let v = self.required(v, key, &expected)?;
         let list = match &v {
@@ -220,12 +249,22 @@ impl Validator<'_> {
                         format!("expected {expected}, found {} value(s)", a.len()),
                     ));
                 }
-                a.iter()
+                let items: Vec<(String, &Value)> = a
+                    .iter()
                     .enumerate()
-                    .map(|(j, x)| self.number(x, &format!("{key}[{j}]"), &expected))
+                    .map(|(j, x)| (format!("{key}[{j}]"), x))
+                    .collect();
+                self.same_form(&items, key, unit)?;
+                items
+                    .iter()
+                    .zip(factors)
+                    .map(|((k, x), f)| self.sigma_in(x, k, unit, *f, &expected))
                     .collect::<Result<Vec<_>, _>>()?
             }
-            other => vec![self.number(other, key, &expected)?; n],
+            other => factors
+                .iter()
+                .map(|f| self.sigma_in(other, key, unit, *f, &expected))
+                .collect::<Result<Vec<_>, _>>()?,
         };
         for (j, s) in list.iter().enumerate() {
             let key = if matches!(v, Value::Array(_)) {
@@ -257,6 +296,13 @@ impl Validator<'_> {
                 key,
                 format!(
                     "expected {expected}, found the bare number {}: evidence needs its standard deviation",
+                    describe(v)
+                ),
+            )),
+            Value::String(s) if Kind::of_case_unit(unit).is_some() => Err(self.err(
+                key,
+                format!(
+                    "expected {expected}, found {}: evidence needs its standard deviation, {{ value = {s:?}, sigma = … }}",
                     describe(v)
                 ),
             )),
@@ -327,15 +373,18 @@ impl Validator<'_> {
                 format!("unknown key; expected {expected}"),
             ));
         }
-        let get = |k: &str| -> Result<f64, CaseError> {
+        let entry = |k: &str| -> Result<(String, &Value), CaseError> {
             let key = format!("{key}.{k}");
             let x = t
                 .get(k)
                 .ok_or_else(|| self.err(&key, format!("missing; expected {expected}")))?;
-            self.number(x, &key, &format!("a finite number{in_unit}"))
+            Ok((key, x))
         };
-        let value = get("value")?;
-        let sigma = get("sigma")?;
+        let number = format!("a finite number{in_unit}");
+        let (vk, vv) = entry("value")?;
+        let (value, factor) = self.number_in(vv, &vk, unit, &number)?;
+        let (sk, sv) = entry("sigma")?;
+        let sigma = self.sigma_in(sv, &sk, unit, factor, &number)?;
         if sigma <= 0.0 {
             return Err(self.err(
                 &format!("{key}.sigma"),

@@ -81,30 +81,26 @@ impl Validator<'_> {
             Some(Value::Table(t)) => {
                 let key = "impact.impulse";
                 self.table_keys(&t, key, &["value", "sigma"])?;
-                let get = |k: &str| -> Result<f64, CaseError> {
+                let get = |k: &str| -> Result<(String, &Value), CaseError> {
                     let key = format!("{key}.{k}");
                     let x = t.get(k).ok_or_else(|| {
                         self.err(&key, "missing; expected { value, sigma } in N·s")
                     })?;
-                    self.number(x, &key, "a number in N·s")
+                    Ok((key, x))
                 };
-                let value = self.positive(
-                    get("value")?,
-                    "impact.impulse.value",
-                    "an impulse magnitude in N·s",
-                )?;
-                let sigma = self.positive(
-                    get("sigma")?,
-                    "impact.impulse.sigma",
-                    "a standard deviation in N·s",
-                )?;
+                let (vk, vv) = get("value")?;
+                let (value, factor) = self.number_in(vv, &vk, "N·s", "a number in N·s")?;
+                let value = self.positive(value, &vk, "an impulse magnitude in N·s")?;
+                let (sk, sv) = get("sigma")?;
+                let sigma = self.sigma_in(sv, &sk, "N·s", factor, "a number in N·s")?;
+                let sigma = self.positive(sigma, &sk, "a standard deviation in N·s")?;
                 let m = Measured { value, sigma };
                 let m = self.range_measured(m, "impact.impulse", &ranges::IMPULSE)?;
                 Some(ImpulseMagnitude::Measured(m))
             }
             Some(other) => {
                 let expected = "a number in N·s (known) or { value, sigma } (measured)";
-                let v = self.number(&other, "impact.impulse", expected)?;
+                let v = self.number_in(&other, "impact.impulse", "N·s", expected)?.0;
                 let v = self.positive(v, "impact.impulse", "an impulse magnitude in N·s")?;
                 let v = self.range(v, "impact.impulse", &ranges::IMPULSE)?;
                 Some(ImpulseMagnitude::Known(v))
@@ -126,7 +122,13 @@ impl Validator<'_> {
         };
         let impulse_vector = match r.impulse_vector {
             Some(v) => {
-                let v = self.vector(&v, "impact.impulse_vector", &[3], "[S_n, S_t, S_b] in N·s")?;
+                let (v, _) = self.vector(
+                    &v,
+                    "impact.impulse_vector",
+                    &[3],
+                    "[S_n, S_t, S_b] in N·s",
+                    "N·s",
+                )?;
                 if v[0] < 0.0 {
                     return Err(self.err(
                         "impact.impulse_vector[0]",
@@ -276,13 +278,14 @@ impl Validator<'_> {
     }
 
     pub(super) fn truth(&self, t: RawTruth) -> Result<Truth, CaseError> {
-        let pair = |v: Option<Vec<f64>>,
+        let pair = |v: Option<Vec<Value>>,
                     key: &str,
                     what: &str,
+                    unit: &str,
                     range: &Range|
          -> Result<Option<[f64; 2]>, CaseError> {
             v.map(|v| {
-                let v = self.vector(&v, key, &[2], what)?;
+                let (v, _) = self.vector(&v, key, &[2], what, unit)?;
                 self.range_all(&v, key, range)?;
                 Ok([v[0], v[1]])
             })
@@ -292,19 +295,26 @@ impl Validator<'_> {
             t.headings,
             "truth.headings",
             "[h1, h2] in degrees",
+            "degrees",
             &ranges::HEADING,
         )?
         .map(|h| h.map(units::rad));
         let impulse = t
             .impulse
             .map(|v| {
-                let v = self.vector(&v, "truth.impulse", &[3], "[n, t, b] in N·s")?;
+                let (v, _) = self.vector(&v, "truth.impulse", &[3], "[n, t, b] in N·s", "N·s")?;
                 self.range_all(&v, "truth.impulse", &ranges::IMPULSE_COMPONENT)?;
                 Ok(Vector3::new(v[0], v[1], v[2]))
             })
             .transpose()?;
         Ok(Truth {
-            speeds: pair(t.speeds, "truth.speeds", "[v1, v2] in m/s", &ranges::SPEED)?,
+            speeds: pair(
+                t.speeds,
+                "truth.speeds",
+                "[v1, v2] in m/s",
+                "m/s",
+                &ranges::SPEED,
+            )?,
             headings,
             impulse,
         })

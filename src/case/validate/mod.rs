@@ -14,6 +14,7 @@ use toml::Value;
 use super::diagnostics::clip;
 use super::ranges::{self, Range, num};
 use super::raw::{RawCase, RawProtocol, RawVehicle};
+use super::units::{self, Kind};
 use super::{Case, CaseError, Measured, ModelKind, Protocol};
 
 pub(crate) use forms::Input;
@@ -90,23 +91,128 @@ impl Validator<'_> {
         self.finite(x, key, expected)
     }
 
+    /// A number in `unit`, the case unit of its key ("kg", "m/s",
+    /// "degrees"; `docs/case-format.md`, "Units"): a bare number, or, where
+    /// `unit` is that of a physical kind, a string `"<number> <unit>"`
+    /// converted into it ([`super::units`]). Also returns the factor of the
+    /// string's unit (`None` for a bare number), the unit of a σ that follows.
+    fn number_in(
+        &self,
+        v: &Value,
+        key: &str,
+        unit: &str,
+        expected: &str,
+    ) -> Result<(f64, Option<f64>), CaseError> {
+        let Some(kind) = Kind::of_case_unit(unit) else {
+            return Ok((self.number(v, key, expected)?, None));
+        };
+        match v {
+            Value::String(s) => match units::parse(s, kind) {
+                Ok((x, factor)) => Ok((x, Some(factor))),
+                Err(why) => Err(self.err(
+                    key,
+                    format!("expected {expected}, or a string \"<number> <unit>\" with a unit of {}; {why}", kind.name()),
+                )),
+            },
+            Value::Float(_) | Value::Integer(_) => Ok((self.number(v, key, expected)?, None)),
+            other => Err(self.err(
+                key,
+                format!(
+                    "expected {expected}, or a string \"<number> <unit>\" (units of {}: {}), found {}",
+                    kind.name(),
+                    kind.accepted(),
+                    describe(other)
+                ),
+            )),
+        }
+    }
+
+    /// A standard deviation in `unit`: a string with its own unit, or a
+    /// bare number in the unit of its value (`factor`, from
+    /// [`Self::number_in`]; the case unit where the value was bare).
+    fn sigma_in(
+        &self,
+        v: &Value,
+        key: &str,
+        unit: &str,
+        factor: Option<f64>,
+        expected: &str,
+    ) -> Result<f64, CaseError> {
+        let (s, own) = self.number_in(v, key, unit, expected)?;
+        Ok(match (own, factor) {
+            (None, Some(f)) => s * f,
+            _ => s,
+        })
+    }
+
+    /// The numbers of one array or table (`items`, each with its key) are
+    /// all strings with units or all bare numbers, never mixed: the first
+    /// number sets the form, the first of the other form is the error (tables
+    /// and other values are judged by their own readers). `key` is the
+    /// array's or table's.
+    fn same_form(
+        &self,
+        items: &[(String, &Value)],
+        key: &str,
+        unit: &str,
+    ) -> Result<(), CaseError> {
+        let numeric = |v: &Value| match v {
+            Value::String(_) => Some(true),
+            Value::Float(_) | Value::Integer(_) => Some(false),
+            _ => None,
+        };
+        let mut forms = items.iter().filter_map(|(k, v)| Some((k, *v, numeric(v)?)));
+        let Some((first, _, with_unit)) = forms.next() else {
+            return Ok(());
+        };
+        if let Some((k, v, _)) = forms.find(|(_, _, u)| *u != with_unit) {
+            let form = if with_unit {
+                "a string with a unit".to_string()
+            } else {
+                format!("a bare number in {unit}")
+            };
+            return Err(self.err(
+                k,
+                format!(
+                    "expected {form}, as `{first}`: the numbers of `{key}` are all strings with units or all bare numbers, never mixed; found {}",
+                    describe(v)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A vector `key` of one of the lengths `lens`, each component a number
+    /// in `unit` or, all of them, strings with units (never mixed). Returns
+    /// the components in `unit` and each one's factor (for its σ).
     fn vector(
         &self,
-        v: &[f64],
+        v: &[Value],
         key: &str,
         lens: &[usize],
         expected: &str,
-    ) -> Result<Vec<f64>, CaseError> {
+        unit: &str,
+    ) -> Result<(Vec<f64>, Vec<Option<f64>>), CaseError> {
         if !lens.contains(&v.len()) {
             return Err(self.err(
                 key,
                 format!("expected {expected}, found {} component(s)", v.len()),
             ));
         }
-        for (i, x) in v.iter().enumerate() {
-            self.finite(*x, &format!("{key}[{i}]"), "a finite number")?;
+        let items: Vec<(String, &Value)> = v
+            .iter()
+            .enumerate()
+            .map(|(i, x)| (format!("{key}[{i}]"), x))
+            .collect();
+        self.same_form(&items, key, unit)?;
+        let mut values = Vec::with_capacity(v.len());
+        let mut factors = Vec::with_capacity(v.len());
+        for (k, x) in &items {
+            let (x, f) = self.number_in(x, k, unit, &format!("a finite number ({unit})"))?;
+            values.push(x);
+            factors.push(f);
         }
-        Ok(v.to_vec())
+        Ok((values, factors))
     }
 
     fn table_keys(&self, t: &toml::Table, key: &str, allowed: &[&str]) -> Result<(), CaseError> {

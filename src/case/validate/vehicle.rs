@@ -29,6 +29,7 @@ impl Validator<'_> {
             ("speed", v.speed.is_some()),
             ("heading", v.heading.is_some()),
             ("contact", v.contact.is_some()),
+            ("frame", v.frame.is_some()),
             ("after", v.after.is_some()),
             ("runout", v.runout.is_some()),
             ("departure", v.departure.is_some()),
@@ -39,7 +40,7 @@ impl Validator<'_> {
         ];
         if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
             let why = match *key {
-                "contact" => {
+                "contact" | "frame" => {
                     "the contact point of a fixed object is on the vehicle only (give it there)"
                 }
                 "heading" => "a fixed object's orientation is its face's normal, [impact] normal",
@@ -65,10 +66,32 @@ impl Validator<'_> {
             length: None,
             width: v
                 .width
-                .map(|x| self.positive(x, &k("width"), "the width of the face in m"))
-                .map(|x| x.and_then(|x| self.range(x, &k("width"), &ranges::FACE_WIDTH)))
+                .map(|x| {
+                    let x = self
+                        .number_in(&x, &k("width"), "m", "the width of the face in m")?
+                        .0;
+                    let x = self.positive(x, &k("width"), "the width of the face in m")?;
+                    self.range(x, &k("width"), &ranges::FACE_WIDTH)
+                })
                 .transpose()?,
         })
+    }
+
+    /// A frame key of body-frame data: `"iso"` (ISO 8855) or `"sae"` (SAE
+    /// J211: y right, z down); `default` where absent. `true` for SAE.
+    fn sae(&self, v: Option<&str>, key: &str, default: bool) -> Result<bool, CaseError> {
+        match v {
+            None => Ok(default),
+            Some("iso") => Ok(false),
+            Some("sae") => Ok(true),
+            Some(other) => Err(self.err(
+                key,
+                format!(
+                    "expected \"iso\" (ISO 8855: x forward, y left, z up) or \"sae\" (SAE J211: x forward, y right, z down), found {:?}",
+                    clip(other, 60)
+                ),
+            )),
+        }
     }
 
     pub(super) fn vehicle(
@@ -179,6 +202,9 @@ impl Validator<'_> {
                     .expect("known"),
             ),
         };
+        // SAE J211 body axes to ISO 8855: y and z change sign
+        // (docs/conventions.md, "SAE J211 vehicle frame").
+        let sae = self.sae(v.frame.as_deref(), &k("frame"), false)?;
         let contact = match v.contact {
             Some(c) => {
                 if c.len() != 3 {
@@ -195,6 +221,7 @@ impl Validator<'_> {
                         false,
                     )?;
                     self.range_input(&input, &key, &ranges::CONTACT)?;
+                    let input = if sae && j > 0 { input.negated() } else { input };
                     r[j] = self
                         .nominal(input, InputKey::Contact(i, j), 1.0, uncertain)
                         .expect("not bounds");
@@ -292,13 +319,23 @@ impl Validator<'_> {
             evidence,
             length: v
                 .length
-                .map(|x| self.positive(x, &k("length"), "the overall length in m"))
-                .map(|x| x.and_then(|x| self.range(x, &k("length"), &ranges::LENGTH)))
+                .map(|x| {
+                    let x = self
+                        .number_in(&x, &k("length"), "m", "the overall length in m")?
+                        .0;
+                    let x = self.positive(x, &k("length"), "the overall length in m")?;
+                    self.range(x, &k("length"), &ranges::LENGTH)
+                })
                 .transpose()?,
             width: v
                 .width
-                .map(|x| self.positive(x, &k("width"), "the overall width in m"))
-                .map(|x| x.and_then(|x| self.range(x, &k("width"), &ranges::WIDTH)))
+                .map(|x| {
+                    let x = self
+                        .number_in(&x, &k("width"), "m", "the overall width in m")?
+                        .0;
+                    let x = self.positive(x, &k("width"), "the overall width in m")?;
+                    self.range(x, &k("width"), &ranges::WIDTH)
+                })
                 .transpose()?,
         })
     }
@@ -420,17 +457,22 @@ impl Validator<'_> {
             &k("delta_v"),
             "[longitudinal, lateral] in m/s (body frame)",
         )?;
-        let dv = self.vector(
+        let (mut dv, factors) = self.vector(
             &dv,
             &k("delta_v"),
             &[2],
             "2 components [longitudinal, lateral] in m/s (body frame)",
+            "m/s",
         )?;
+        // SAE J211: the lateral component is positive to the right.
+        if self.sae(e.frame.as_deref(), &k("frame"), false)? {
+            dv[1] = -dv[1];
+        }
         self.range_all(&dv, &k("delta_v"), &ranges::DELTA_V)?;
         let s = self.sigmas(
             e.delta_v_sigma,
             &k("delta_v_sigma"),
-            2,
+            &factors,
             "m/s",
             &ranges::DELTA_V,
         )?;
@@ -442,38 +484,53 @@ impl Validator<'_> {
 
     pub(super) fn after(&self, a: RawAfter, key: &str) -> Result<After, CaseError> {
         let k = |s: &str| format!("{key}.{s}");
-        let frame = match self
-            .required(a.frame, &k("frame"), "\"body\" or \"ground\"")?
-            .as_str()
-        {
-            "body" => VelocityFrame::Body,
-            "ground" => VelocityFrame::Ground,
+        let frames = "\"body\" (ISO 8855), \"sae\" (body, SAE J211 axes) or \"ground\"";
+        // `"sae"`: body-frame values in SAE J211 axes, turned into ISO 8855
+        // here (docs/conventions.md, "SAE J211 vehicle frame").
+        let (frame, sae) = match self.required(a.frame, &k("frame"), frames)?.as_str() {
+            "body" => (VelocityFrame::Body, false),
+            "sae" => (VelocityFrame::Body, true),
+            "ground" => (VelocityFrame::Ground, false),
             other => {
                 return Err(self.err(
                     &k("frame"),
-                    format!(
-                        "expected \"body\" or \"ground\", found {:?}",
-                        clip(other, 60)
-                    ),
+                    format!("expected {frames}, found {:?}", clip(other, 60)),
                 ));
             }
         };
+        if a.angular_velocity_frame.is_some() && a.angular_velocity.is_none() {
+            return Err(self.err(
+                &k("angular_velocity_frame"),
+                "given without angular_velocity",
+            ));
+        }
+        let rates_sae = self.sae(
+            a.angular_velocity_frame.as_deref(),
+            &k("angular_velocity_frame"),
+            sae,
+        )?;
         let velocity = self.required(
             a.velocity,
             &k("velocity"),
             "[vx, vy] or [vx, vy, vz] in m/s",
         )?;
-        let velocity = self.vector(
+        let (mut velocity, factors) = self.vector(
             &velocity,
             &k("velocity"),
             &[2, 3],
             "2 or 3 components [vx, vy(, vz)] in m/s",
+            "m/s",
         )?;
+        if sae {
+            for x in velocity.iter_mut().skip(1) {
+                *x = -*x;
+            }
+        }
         self.range_all(&velocity, &k("velocity"), &ranges::SPEED)?;
         let vs = self.sigmas(
             a.velocity_sigma,
             &k("velocity_sigma"),
-            velocity.len(),
+            &factors,
             "m/s",
             &ranges::SPEED,
         )?;
@@ -493,17 +550,28 @@ impl Validator<'_> {
                 AngularVelocity::None
             }
             Some(w) => {
-                let w = self.vector(
+                let (mut w, factors) = self.vector(
                     &w,
                     &k("angular_velocity"),
                     &[1, 3],
                     "3 components [roll, pitch, yaw] or 1 [yaw] in rad/s",
+                    "rad/s",
                 )?;
+                // SAE J211: pitch and yaw rates change sign, roll does not
+                // (y and z flip; x stays).
+                if rates_sae {
+                    let n = w.len();
+                    for (j, x) in w.iter_mut().enumerate() {
+                        if n == 1 || j > 0 {
+                            *x = -*x;
+                        }
+                    }
+                }
                 self.range_all(&w, &k("angular_velocity"), &ranges::RATE)?;
                 let ws = self.sigmas(
                     a.angular_velocity_sigma,
                     &k("angular_velocity_sigma"),
-                    w.len(),
+                    &factors,
                     "rad/s",
                     &ranges::RATE,
                 )?;
