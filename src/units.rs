@@ -28,6 +28,38 @@ pub const SLUG: f64 = POUND_FORCE / FOOT;
 /// The foot pound-force in J: 1.355 818… J (NIST SP 811, B.8).
 pub const FOOT_POUND_FORCE: f64 = FOOT * POUND_FORCE;
 
+/// The units of the human-readable output (`--units`): metric (SI with
+/// km/h, the default) or US customary beside SI (mph, ft, lb, lbf·s,
+/// ft·lbf). JSON and CSV are always SI.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum System {
+    /// SI, speeds also in km/h.
+    #[default]
+    Metric,
+    /// SI and km/h, and US customary units beside them.
+    Us,
+}
+
+impl System {
+    /// Whether US customary figures are shown.
+    pub fn us(self) -> bool {
+        self == System::Us
+    }
+}
+
+/// `x` in the SI unit `si` (as output names it: "m/s", "m", "kg", "N·s",
+/// "J") in US customary units, with the unit's name; `None` for another unit.
+pub fn us_customary(x: f64, si: &str) -> Option<(f64, &'static str)> {
+    Some(match si {
+        "m/s" => (mph(x), "mph"),
+        "m" => (feet(x), "ft"),
+        "kg" => (pounds(x), "lb"),
+        "N·s" | "N s" => (lbf_s(x), "lbf·s"),
+        "J" => (ft_lbf(x), "ft·lbf"),
+        _ => return None,
+    })
+}
+
 /// Metres per second to miles per hour.
 pub fn mph(mps: f64) -> f64 {
     mps / MPH

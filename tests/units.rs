@@ -844,3 +844,153 @@ fn the_shipped_us_sae_case_reconstructs_as_its_si_iso_twin() {
     );
     assert_eq!(US_SAE.matches("frame = \"sae\"").count(), 4);
 }
+
+// ---- `--units us`: US customary figures beside SI in the tables ----
+
+fn precrash(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_precrash"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("run precrash")
+}
+
+fn stdout(args: &[&str]) -> String {
+    let out = precrash(args);
+    assert!(
+        out.status.code().is_some_and(|c| c <= 1),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn validate_tables_show_hand_converted_us_figures() {
+    let us = stdout(&["validate", "cases/seed-table1.toml", "--units", "us"]);
+    // The car: 1125 kg / 0.45359237 = 2480.20 lb; 25 m/s / 0.44704 = 55.923 mph.
+    assert_has(
+        &us,
+        &["1125 kg (2480 lb)", "25.000 m/s (90.00 km/h) (55.92 mph)"],
+    );
+    // The truck: 2895 kg = 6382.47 lb; 19.44 m/s = 43.486 mph.
+    assert_has(&us, &["2895 kg (6382 lb)", "(43.49 mph)"]);
+    let metric = stdout(&["validate", "cases/seed-table1.toml"]);
+    assert!(
+        !metric.contains("mph") && !metric.contains(" lb"),
+        "{metric}"
+    );
+    assert_has(&metric, &["25.000 m/s (90.00 km/h)"]);
+}
+
+#[test]
+fn forward_tables_show_hand_converted_us_figures() {
+    let us = stdout(&["forward", "cases/forward-example.toml", "--units", "us"]);
+    // 20 m/s = 44.739 mph and 15 m/s = 33.554 mph.
+    assert_has(
+        &us,
+        &[
+            "20.000 m/s (72.00 km/h) (44.74 mph)",
+            "15.000 m/s (54.00 km/h) (33.55 mph)",
+            "lbf·s)",
+            "mph",
+        ],
+    );
+    let metric = stdout(&["forward", "cases/forward-example.toml"]);
+    assert!(
+        !metric.contains("mph") && !metric.contains("lbf"),
+        "{metric}"
+    );
+}
+
+#[test]
+fn reconstruct_tables_show_us_figures_and_json_stays_si() {
+    let c = read(SEED);
+    let r = estimation::reconstruct(&c, &Settings::default()).unwrap();
+    let us = precrash::report::text::reconstruction_in(&r, precrash::units::System::Us);
+    // Each speed in mph by hand: v / 0.44704; |S| in lbf·s: |S| / 4.4482216152605.
+    for v in &r.vehicles {
+        assert_has(&us, &[&format!("{:.2}", v.speed.value / 0.44704)]);
+    }
+    assert_has(
+        &us,
+        &[
+            "(mph)",
+            &format!("({:.0} lbf·s)", r.magnitude.value / 4.4482216152605),
+        ],
+    );
+    let metric = precrash::report::text::reconstruction(&r);
+    assert!(
+        !metric.contains("mph") && !metric.contains("lbf"),
+        "{metric}"
+    );
+    // Through the binary: the column is there, and JSON is the same with or without --units us.
+    let text = stdout(&[
+        "reconstruct",
+        "cases/seed-table1.toml",
+        "--no-profile",
+        "--units",
+        "us",
+    ]);
+    assert_has(&text, &["(mph)", "lbf·s"]);
+    let a = stdout(&[
+        "reconstruct",
+        "cases/seed-table1.toml",
+        "--no-profile",
+        "--json",
+    ]);
+    let b = stdout(&[
+        "reconstruct",
+        "cases/seed-table1.toml",
+        "--no-profile",
+        "--json",
+        "--units",
+        "us",
+    ]);
+    assert_eq!(a, b);
+    assert!(!b.contains("mph"));
+    // An unknown system is refused by the command line, exit 2.
+    let out = precrash(&[
+        "reconstruct",
+        "cases/seed-table1.toml",
+        "--units",
+        "imperial",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_has(
+        &String::from_utf8_lossy(&out.stderr),
+        &["imperial", "metric", "us"],
+    );
+}
+
+#[test]
+fn the_html_report_shows_us_figures_under_units_us() {
+    let dir = std::env::temp_dir().join(format!("precrash-units-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (us, metric) = (dir.join("us.html"), dir.join("metric.html"));
+    for (path, extra) in [(&us, vec!["--units", "us"]), (&metric, vec![])] {
+        let mut args = vec![
+            "report",
+            "cases/seed-table1.toml",
+            "-o",
+            path.to_str().unwrap(),
+            "--force",
+        ];
+        args.extend(extra);
+        let out = precrash(&args);
+        assert!(
+            out.status.code().is_some_and(|c| c <= 1),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let us = std::fs::read_to_string(&us).unwrap();
+    let metric = std::fs::read_to_string(&metric).unwrap();
+    // Masses 1125 and 2895 kg = 2480 and 6382 lb.
+    assert_has(
+        &us,
+        &["(2480 lb)", "(6382 lb)", " mph)", "lbf·s", "--units us"],
+    );
+    assert!(!metric.contains("mph") && !metric.contains("lbf"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -9,7 +9,7 @@ use precrash::case::{
 };
 use precrash::report;
 
-use super::config::{ConfigError, opt_err};
+use super::config::{ConfigError, Units, opt_err};
 use super::output::{Inputs, Output, Rules};
 use super::{deliver, fail, json_text};
 
@@ -73,6 +73,9 @@ pub struct ForwardArgs {
     /// MIN,MAX within [0, 1] (default: free in [0, 1]).
     #[arg(long, value_name = "F|MIN,MAX")]
     impulse_ratio_of_critical: Option<String>,
+    /// Units of the tables: metric (SI, km/h) or us (mph, ft, lb, lbf·s, ft·lbf beside SI); JSON stays SI.
+    #[arg(long, value_enum, value_name = "SYSTEM", default_value_t = Units::Metric)]
+    units: Units,
 }
 
 /// The validated configuration.
@@ -87,6 +90,7 @@ struct Config {
     restitution: Option<toml::Value>,
     /// `--impulse-ratio-of-critical`: a number, or bounds.
     impulse_ratio_of_critical: Option<toml::Value>,
+    units: Units,
 }
 
 /// `--restitution E` or `MIN,MAX`, each within [0, 1], as the case's TOML value.
@@ -194,6 +198,7 @@ fn speed_bounds_arg(s: &str) -> Result<(f64, f64), ConfigError> {
 impl Config {
     fn from_args(a: ForwardArgs) -> Result<Self, ConfigError> {
         let ForwardArgs {
+            units,
             case,
             json,
             write_case,
@@ -333,6 +338,7 @@ impl Config {
             }
         };
         Ok(Self {
+            units,
             case,
             json,
             write_case,
@@ -395,7 +401,7 @@ pub fn run(args: ForwardArgs) -> ExitCode {
     let text = if c.json {
         json_text(&report::json::forward(&case.name, &collision, source))
     } else {
-        report::text::forward(&case.name, &collision, source)
+        report::text::forward_in(&case.name, &collision, source, c.units.system())
     };
     // A closed pipe on stdout still writes the case.
     if let Err(e) = deliver(stdout, &text) {

@@ -8,7 +8,7 @@ use precrash::case::{self, ModelKind};
 use precrash::estimation::{self, Settings, Uncertainty};
 use precrash::report;
 
-use super::config::{ConfigError, opt_err};
+use super::config::{ConfigError, Units, opt_err};
 use super::output::{Inputs, Output, Rules};
 use super::{deliver, fail, json_text};
 
@@ -41,6 +41,9 @@ pub struct ReconstructArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Units of the tables: metric (SI, km/h) or us (mph, ft, lb, lbf·s, ft·lbf beside SI); JSON stays SI.
+    #[arg(long, value_enum, value_name = "SYSTEM", default_value_t = Units::Metric)]
+    units: Units,
 }
 
 /// The validated configuration.
@@ -55,6 +58,7 @@ struct Config {
     force: bool,
     profiles: bool,
     quiet: bool,
+    units: Units,
 }
 
 impl Config {
@@ -86,6 +90,7 @@ impl Config {
             force: a.force,
             profiles: !a.no_profile,
             quiet: a.quiet,
+            units: a.units,
         })
     }
 }
@@ -151,7 +156,7 @@ pub fn run(args: ReconstructArgs) -> ExitCode {
     let text = if c.json {
         json_text(&report::json::reconstruction(&result))
     } else {
-        report::text::reconstruction(&result)
+        report::text::reconstruction_in(&result, c.units.system())
     };
     if let Err(e) = deliver(stdout, &text) {
         return fail(&e.to_string());

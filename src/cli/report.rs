@@ -7,7 +7,7 @@ use precrash::case::{self, ModelKind};
 use precrash::report::analysis::{self, Options};
 use precrash::report::html::{self, ReportInput};
 
-use super::config::{ConfigError, opt_err};
+use super::config::{ConfigError, Units, opt_err};
 use super::fail;
 use super::output::{Inputs, Output, Rules};
 
@@ -36,6 +36,9 @@ pub struct ReportArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Units of the report's tables: metric (SI, km/h) or us (mph, ft, lb, lbf·s, ft·lbf beside SI); JSON stays SI.
+    #[arg(long, value_enum, value_name = "SYSTEM", default_value_t = Units::Metric)]
+    units: Units,
 }
 
 /// The validated configuration.
@@ -49,6 +52,7 @@ struct Config {
     /// `--mc N --seed S`.
     mc: Option<(usize, u64)>,
     quiet: bool,
+    units: Units,
 }
 
 impl Config {
@@ -72,6 +76,7 @@ impl Config {
             model,
             mc: a.mc.map(|n| (n, a.seed)),
             quiet: a.quiet,
+            units: a.units,
         })
     }
 }
@@ -130,11 +135,16 @@ pub fn run(args: ReportArgs) -> ExitCode {
     let settings = &options.settings;
     let model_name = c.model.map(|m| m.name());
     let command = format!(
-        "precrash report {} -o {}{}{}",
+        "precrash report {} -o {}{}{}{}",
         c.case.display(),
         c.output.display(),
         model_name.map_or(String::new(), |m| format!(" --model {m}")),
-        c.mc.map_or(String::new(), |(n, s)| format!(" --mc {n} --seed {s}"))
+        c.mc.map_or(String::new(), |(n, s)| format!(" --mc {n} --seed {s}")),
+        if c.units == Units::Us {
+            " --units us"
+        } else {
+            ""
+        }
     );
     let source_name = c.case.display().to_string();
     let doc = html::document(&ReportInput {
@@ -145,6 +155,7 @@ pub fn run(args: ReportArgs) -> ExitCode {
         settings,
         model_override: model_name,
         command: &command,
+        units: c.units.system(),
     });
     let name = out.name().to_string();
     if let Err(e) = super::deliver(out, &doc) {

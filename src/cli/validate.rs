@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use precrash::protocol::validate::{self, Options, Outline};
 use precrash::protocol::{output, read_case};
 
-use super::config::{ConfigError, opt_err};
+use super::config::{ConfigError, Units, opt_err};
 use super::output::{Inputs, Output};
 use super::{deliver, fail, json_text};
 
@@ -23,6 +23,9 @@ pub struct ValidateArgs {
     /// left and right sides: N:FRONT,REAR,LEFT,RIGHT (N = 1 or 2).
     #[arg(long, value_name = "N:FRONT,REAR,LEFT,RIGHT")]
     outline: Vec<String>,
+    /// Units of the tables: metric (SI, km/h) or us (mph, ft, lb, lbf·s, ft·lbf beside SI); JSON stays SI.
+    #[arg(long, value_enum, value_name = "SYSTEM", default_value_t = Units::Metric)]
+    units: Units,
 }
 
 /// The validated configuration.
@@ -31,6 +34,7 @@ struct Config {
     protocol: PathBuf,
     json: bool,
     options: Options,
+    units: Units,
 }
 
 /// `--outline N:FRONT,REAR,LEFT,RIGHT`.
@@ -84,6 +88,7 @@ impl Config {
             protocol: a.protocol,
             json: a.json,
             options,
+            units: a.units,
         })
     }
 }
@@ -107,7 +112,7 @@ pub fn run(args: ValidateArgs) -> ExitCode {
     let text = if c.json {
         json_text(&output::validate_json(&report))
     } else {
-        output::validate_text(&report)
+        output::validate_text_in(&report, c.units.system())
     };
     if let Err(e) = deliver(stdout, &text) {
         return fail(&e.to_string());

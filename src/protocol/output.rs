@@ -590,8 +590,18 @@ pub fn validate_json(r: &Report) -> Value {
     Value::Object(m)
 }
 
-/// `validate` as tables.
+/// `validate` as tables, metric.
 pub fn validate_text(r: &Report) -> String {
+    validate_text_in(r, units::System::Metric)
+}
+
+/// `validate` as tables in the units `sys` (`--units us`: lb, mph and
+/// lbf·s beside SI).
+pub fn validate_text_in(r: &Report, sys: units::System) -> String {
+    let us = |x: f64, si: &str, prec: usize| match units::us_customary(x, si) {
+        Some((v, name)) if sys.us() => format!(" ({v:.prec$} {name})"),
+        _ => String::new(),
+    };
     let f = &r.fit;
     let mut s = format!("Protocol {}\n", f.name);
     for v in &r.run.vehicles {
@@ -607,11 +617,13 @@ pub fn validate_text(r: &Report) -> String {
         let speed = crate::physics::frame::to_body(v.before.heading, &v.before.velocity).x;
         let _ = writeln!(
             s,
-            "  {:<12} {:.0} kg, before {:.3} m/s ({:.2} km/h), heading {:.2}°",
+            "  {:<12} {:.0} kg{}, before {:.3} m/s ({:.2} km/h){}, heading {:.2}°",
             v.label,
             v.body.mass,
+            us(v.body.mass, "kg", 0),
             speed,
             units::kmh(speed),
+            us(speed, "m/s", 2),
             units::normalize_deg(units::deg(v.before.heading))
         );
     }
@@ -640,7 +652,7 @@ pub fn validate_text(r: &Report) -> String {
     };
     let _ = writeln!(
         s,
-        "\nImpulse on vehicle 2 from {from} (n, t, b): {:.3} ± {:.3}, {:.3} ± {:.3}, {} kN·s; |S| {} kN·s",
+        "\nImpulse on vehicle 2 from {from} (n, t, b): {:.3} ± {:.3}, {:.3} ± {:.3}, {} kN·s; |S| {} kN·s{}",
         i.ntb.x / 1e3,
         sd(0),
         i.ntb.y / 1e3,
@@ -650,7 +662,8 @@ pub fn validate_text(r: &Report) -> String {
         } else {
             "–".into()
         },
-        pm(Some(&f.magnitude), 1e-3, 3)
+        pm(Some(&f.magnitude), 1e-3, 3),
+        us(f.magnitude.value, "N·s", 0)
     );
     let _ = writeln!(
         s,

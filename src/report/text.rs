@@ -1,11 +1,12 @@
-//! Human tables: m/s beside km/h, degrees, kN·s.
+//! Human tables: m/s beside km/h, degrees, kN·s; with [`System::Us`]
+//! (`--units us`) mph, ft, lb, lbf·s and ft·lbf beside them.
 
 use std::fmt::Write;
 
 use crate::estimation::result::{Estimate, Interval, Reconstruction};
 use crate::forward::ImpulseSource;
 use crate::physics::Collision;
-use crate::units::{self, kmh};
+use crate::units::{self, System, kmh};
 
 pub use crate::units::chi2;
 
@@ -54,8 +55,22 @@ fn shorten_to(s: &str, n: usize) -> String {
     }
 }
 
-/// The human report of a reconstruction.
+/// ` (55.92 mph)`: `x` (SI unit `si`) in US customary units with `prec`
+/// decimals under `--units us`; empty otherwise.
+fn us(sys: System, x: f64, si: &str, prec: usize) -> String {
+    match units::us_customary(x, si) {
+        Some((v, name)) if sys.us() => format!(" ({v:.prec$} {name})"),
+        _ => String::new(),
+    }
+}
+
+/// The human report of a reconstruction, metric.
 pub fn reconstruction(r: &Reconstruction) -> String {
+    reconstruction_in(r, System::Metric)
+}
+
+/// The human report of a reconstruction in the units `sys`.
+pub fn reconstruction_in(r: &Reconstruction, sys: System) -> String {
     let mut o = String::new();
     let model = match r.ratio {
         Some(ratio) => format!("{}, ratio {ratio}", r.model),
@@ -75,18 +90,28 @@ pub fn reconstruction(r: &Reconstruction) -> String {
         );
     }
     let _ = writeln!(o, "\nPre-impact state");
+    let mph_head = if sys.us() {
+        format!(" {:>18}", "(mph)")
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         o,
-        "  {:<16} {:>20} {:>18} {:>18}",
+        "  {:<16} {:>20} {:>18}{mph_head} {:>18}",
         "vehicle", "speed (m/s)", "(km/h)", "heading (deg)"
     );
     for (i, v) in r.vehicles.iter().enumerate() {
         let s = &v.speed;
         let h = &v.heading;
         if v.fixed {
+            let blank = if sys.us() {
+                format!(" {:>18}", "")
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 o,
-                "  {:<16} {:>20} {:>18} {:>18}  fixed object (face normal)",
+                "  {:<16} {:>20} {:>18}{blank} {:>18}  fixed object (face normal)",
                 format!("{} {}", i + 1, v.label),
                 "at rest",
                 "",
@@ -94,9 +119,17 @@ pub fn reconstruction(r: &Reconstruction) -> String {
             );
             continue;
         }
+        let mph = if sys.us() {
+            format!(
+                " {:>18}",
+                pm(units::mph(s.value), s.sigma.map(units::mph), 2)
+            )
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             o,
-            "  {:<16} {:>20} {:>18} {:>18}  speed {}, heading {}",
+            "  {:<16} {:>20} {:>18}{mph} {:>18}  speed {}, heading {}",
             format!("{} {}", i + 1, v.label),
             pm(s.value, s.sigma, 3),
             pm(kmh(s.value), s.sigma.map(kmh), 2),
@@ -128,6 +161,13 @@ pub fn reconstruction(r: &Reconstruction) -> String {
                     );
                     if what == "speed" {
                         line += &format!(" = [{:.2}, {:.2}] km/h", kmh(ci.lo), kmh(ci.hi));
+                        if sys.us() {
+                            line += &format!(
+                                " = [{:.2}, {:.2}] mph",
+                                units::mph(ci.lo),
+                                units::mph(ci.hi)
+                            );
+                        }
                     }
                     line += &format!(" ({}{})", ci.method.name(), open_note(ci));
                     let _ = writeln!(o, "{line}");
@@ -155,7 +195,7 @@ pub fn reconstruction(r: &Reconstruction) -> String {
     );
     let _ = writeln!(
         o,
-        "  S_n {:.3} kN·s   S_t {:.3} kN·s   S_b {:.3} kN·s   |S| {} kN·s",
+        "  S_n {:.3} kN·s   S_t {:.3} kN·s   S_b {:.3} kN·s   |S| {} kN·s{}",
         r.impulse.x / 1e3,
         r.impulse.y / 1e3,
         r.impulse.z / 1e3,
@@ -163,7 +203,8 @@ pub fn reconstruction(r: &Reconstruction) -> String {
             r.magnitude.value / 1e3,
             r.magnitude.sigma.map(|s| s / 1e3),
             3
-        )
+        ),
+        us(sys, r.magnitude.value, "N·s", 0)
     );
     let _ = writeln!(
         o,
@@ -213,10 +254,11 @@ pub fn reconstruction(r: &Reconstruction) -> String {
         }
         let _ = writeln!(
             o,
-            "  {}: Δv {:.2} m/s ({:.1} km/h), principal direction of force {:.1}°",
+            "  {}: Δv {:.2} m/s ({:.1} km/h){}, principal direction of force {:.1}°",
             v.label,
             v.delta_v,
             kmh(v.delta_v),
+            us(sys, v.delta_v, "m/s", 1),
             v.pdof_deg
         );
     }
@@ -251,7 +293,12 @@ pub fn reconstruction(r: &Reconstruction) -> String {
         );
     }
     if let Some(e) = r.energy_dissipated {
-        let _ = writeln!(o, "  kinetic energy dissipated {:.1} kJ", e / 1e3);
+        let _ = writeln!(
+            o,
+            "  kinetic energy dissipated {:.1} kJ{}",
+            e / 1e3,
+            us(sys, e, "J", 0)
+        );
     }
     if let Some(e) = r.restitution {
         let _ = writeln!(o, "  restitution at O implied: {e:.3}");
@@ -278,7 +325,7 @@ pub fn reconstruction(r: &Reconstruction) -> String {
         for x in &r.run_outs {
             let _ = writeln!(
                 o,
-                "  {}: a = {:.3} ± {:.3} m/s²; v' = {:.3} ± {:.3} m/s ({:.2} ± {:.2} km/h), fit {:.3} m/s",
+                "  {}: a = {:.3} ± {:.3} m/s²; v' = {:.3} ± {:.3} m/s ({:.2} ± {:.2} km/h){}, fit {:.3} m/s",
                 x.label,
                 x.deceleration.value,
                 x.deceleration.sigma,
@@ -286,6 +333,7 @@ pub fn reconstruction(r: &Reconstruction) -> String {
                 x.speed.sigma,
                 units::kmh(x.speed.value),
                 units::kmh(x.speed.sigma),
+                us(sys, x.speed.value, "m/s", 2),
                 x.fitted_speed
             );
             if let Some(w) = x.yaw_rate {
@@ -310,9 +358,14 @@ pub fn reconstruction(r: &Reconstruction) -> String {
         r.dof,
         r.p_value.map_or("n/a".into(), |p| format!("{p:.3}"))
     );
+    let us_head = if sys.us() {
+        format!(" {:>20}", "measured (US)")
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         o,
-        "  {:<38} {:>12} {:>12} {:>10} {:<6} {:>9}",
+        "  {:<38} {:>12} {:>12} {:>10} {:<6} {:>9}{us_head}",
         "measurement", "measured", "predicted", "σ", "unit", "residual"
     );
     for x in &r.residuals {
@@ -322,9 +375,13 @@ pub fn reconstruction(r: &Reconstruction) -> String {
         } else {
             (1.0, x.unit)
         };
+        let us_col = match units::us_customary(x.measured, x.unit) {
+            Some((v, name)) if sys.us() => format!(" {:>20}", format!("{v:.4} {name}")),
+            _ => String::new(),
+        };
         let _ = writeln!(
             o,
-            "  {:<38} {:>12.4} {:>12.4} {:>10.4} {:<6} {:>+8.2}σ",
+            "  {:<38} {:>12.4} {:>12.4} {:>10.4} {:<6} {:>+8.2}σ{us_col}",
             shorten_to(&x.measurement, 38),
             x.measured * f,
             x.predicted * f,
@@ -409,8 +466,13 @@ pub fn reconstruction(r: &Reconstruction) -> String {
     o
 }
 
-/// The human report of a forward collision.
+/// The human report of a forward collision, metric.
 pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> String {
+    forward_in(name, collision, source, System::Metric)
+}
+
+/// The human report of a forward collision in the units `sys`.
+pub fn forward_in(name: &str, collision: &Collision, source: ImpulseSource, sys: System) -> String {
     let mut o = String::new();
     let s = collision.impulse;
     let model = if source == ImpulseSource::PlanarLaw {
@@ -434,11 +496,12 @@ pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> Stri
     );
     let _ = writeln!(
         o,
-        "  S_n {:.3} kN·s   S_t {:.3} kN·s   S_b {:.3} kN·s   |S| {:.3} kN·s",
+        "  S_n {:.3} kN·s   S_t {:.3} kN·s   S_b {:.3} kN·s   |S| {:.3} kN·s{}",
         s.ntb.x / 1e3,
         s.ntb.y / 1e3,
         s.ntb.z / 1e3,
-        s.magnitude() / 1e3
+        s.magnitude() / 1e3,
+        us(sys, s.magnitude(), "N·s", 0)
     );
     // θ_b = S_b/S_t is undefined where S_t = 0 (a central push).
     let theta_b = if s.ntb.y == 0.0 && s.ntb.z == 0.0 {
@@ -461,10 +524,11 @@ pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> Stri
         let v = out.after.velocity_body();
         let _ = writeln!(
             o,
-            "\nVehicle {} — before: {:.3} m/s ({:.2} km/h), heading {:.2}°",
+            "\nVehicle {} — before: {:.3} m/s ({:.2} km/h){}, heading {:.2}°",
             i + 1,
             b.velocity.norm(),
             kmh(b.velocity.norm()),
+            us(sys, b.velocity.norm(), "m/s", 2),
             units::normalize_deg(units::deg(b.heading))
         );
         let _ = writeln!(
@@ -472,6 +536,15 @@ pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> Stri
             "  after, body frame: vx {:.3}  vy {:.3}  vz {:.3} m/s",
             v.x, v.y, v.z
         );
+        if sys.us() {
+            let _ = writeln!(
+                o,
+                "  after, body frame: vx {:.3}  vy {:.3}  vz {:.3} mph",
+                units::mph(v.x),
+                units::mph(v.y),
+                units::mph(v.z)
+            );
+        }
         match out.after.angular_velocity {
             Some(w) => {
                 let _ = writeln!(
@@ -486,9 +559,10 @@ pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> Stri
         }
         let _ = writeln!(
             o,
-            "  Δv {:.3} m/s ({:.2} km/h), principal direction of force {:.1}°",
+            "  Δv {:.3} m/s ({:.2} km/h){}, principal direction of force {:.1}°",
             out.delta_v,
             kmh(out.delta_v),
+            us(sys, out.delta_v, "m/s", 2),
             out.pdof_deg
         );
     }
@@ -527,7 +601,12 @@ pub fn forward(name: &str, collision: &Collision, source: ImpulseSource) -> Stri
         }
     }
     if let Some(e) = collision.energy_dissipated() {
-        let _ = writeln!(o, "Kinetic energy dissipated {:.2} kJ", e / 1e3);
+        let _ = writeln!(
+            o,
+            "Kinetic energy dissipated {:.2} kJ{}",
+            e / 1e3,
+            us(sys, e, "J", 0)
+        );
     }
     if let Some(e) = collision.restitution() {
         let _ = writeln!(o, "Restitution at O {e:.4}");

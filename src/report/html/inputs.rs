@@ -60,7 +60,21 @@ pub(super) fn inputs_section(d: &mut Doc, input: &ReportInput<'_>) {
         rows.push(r);
     };
     add("label", per(&|i| v[i].label.clone()));
-    add("mass (kg)", per(&|i| format!("#{:.1}", v[i].body.mass)));
+    let us = input.units.us();
+    add(
+        if us { "mass (kg, lb)" } else { "mass (kg)" },
+        per(&|i| {
+            if us {
+                format!(
+                    "#{:.1} ({:.0} lb)",
+                    v[i].body.mass,
+                    units::pounds(v[i].body.mass)
+                )
+            } else {
+                format!("#{:.1}", v[i].body.mass)
+            }
+        }),
+    );
     add(
         "inertia roll / pitch / yaw (kg·m²)",
         per(&|i| {

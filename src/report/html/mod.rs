@@ -60,6 +60,8 @@ pub struct ReportInput<'a> {
     pub model_override: Option<&'a str>,
     /// The command line that makes this report again.
     pub command: &'a str,
+    /// `--units`: US customary figures beside SI where `Us`.
+    pub units: crate::units::System,
 }
 
 const SECTIONS: [(&str, &str); 9] = [
@@ -103,7 +105,7 @@ pub fn document(input: &ReportInput<'_>) -> String {
     let _ = writeln!(d.o, "<style>{CSS}</style>\n</head>\n<body>");
 
     summary::header(&mut d, input, &hash);
-    summary::summary(&mut d, r);
+    summary::summary(&mut d, r, input.units);
     d.raw("<nav class=\"toc\"><strong>Contents</strong><ol>");
     for (id, title) in SECTIONS.iter().skip(1) {
         let _ = write!(d.o, "<li><a href=\"#{id}\">{}</a></li>", escape(title));

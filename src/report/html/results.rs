@@ -11,6 +11,7 @@ use super::format::{ci_list, deg, interval_text, origin, pm, sigma_cell};
 pub(super) fn results_section(d: &mut Doc, input: &ReportInput<'_>) {
     let r = &input.analysis.result;
     let profile = &input.analysis.profile;
+    let us = input.units.us();
     d.h2("results", "Results");
     d.h3("Pre-impact state and impulse");
     let mut rows: Vec<Vec<String>> = Vec::new();
@@ -22,7 +23,15 @@ pub(super) fn results_section(d: &mut Doc, input: &ReportInput<'_>) {
             format!("#{:.3}", s.value),
             format!("#{}", sigma_cell(s.sigma, 1.0, 3)),
             "m/s".into(),
-            format!("#{}", pm(kmh(s.value), s.sigma.map(kmh), 2)),
+            if us {
+                format!(
+                    "#{} ({} mph)",
+                    pm(kmh(s.value), s.sigma.map(kmh), 2),
+                    pm(units::mph(s.value), s.sigma.map(units::mph), 2)
+                )
+            } else {
+                format!("#{}", pm(kmh(s.value), s.sigma.map(kmh), 2))
+            },
             origin(s).into(),
             {
                 let mut remarks = ci_list(s, 1.0, 3, false, true);
@@ -56,7 +65,11 @@ pub(super) fn results_section(d: &mut Doc, input: &ReportInput<'_>) {
         format!("#{:.3}", r.magnitude.value / 1e3),
         format!("#{}", sigma_cell(r.magnitude.sigma, 1e-3, 3)),
         "kN·s".into(),
-        String::new(),
+        if us {
+            format!("#{:.0} lbf·s", units::lbf_s(r.magnitude.value))
+        } else {
+            String::new()
+        },
         origin(&r.magnitude).into(),
         {
             let mut remarks = ci_list(&r.magnitude, 1e-3, 3, false, false);
@@ -196,7 +209,11 @@ pub(super) fn results_section(d: &mut Doc, input: &ReportInput<'_>) {
             vec![
                 format!("{} {}", i + 1, v.label),
                 format!("#{:.3}", v.delta_v),
-                format!("#{:.2}", kmh(v.delta_v)),
+                if us {
+                    format!("#{:.2} ({:.2} mph)", kmh(v.delta_v), units::mph(v.delta_v))
+                } else {
+                    format!("#{:.2}", kmh(v.delta_v))
+                },
                 format!("#{:.1}", v.pdof_deg),
                 format!(
                     "#{:.3} / {:.3} / {:.3}",
@@ -239,7 +256,11 @@ pub(super) fn results_section(d: &mut Doc, input: &ReportInput<'_>) {
             "kinetic energy dissipated".into(),
             r.energy_dissipated
                 .map_or("not computable (needs both contact points)".into(), |e| {
-                    format!("#{:.2} kJ", e / 1e3)
+                    if us {
+                        format!("#{:.2} kJ ({:.0} ft·lbf)", e / 1e3, units::ft_lbf(e))
+                    } else {
+                        format!("#{:.2} kJ", e / 1e3)
+                    }
                 }),
         ],
         vec![

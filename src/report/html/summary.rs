@@ -52,7 +52,7 @@ pub(super) fn case_model_name(input: &ReportInput<'_>) -> String {
         .unwrap_or_else(|| "another model".into())
 }
 
-pub(super) fn summary(d: &mut Doc, r: &Reconstruction) {
+pub(super) fn summary(d: &mut Doc, r: &Reconstruction, sys: units::System) {
     d.h2("summary", "Summary");
     let ok = r.status.trustworthy();
     let _ = write!(
@@ -75,7 +75,15 @@ pub(super) fn summary(d: &mut Doc, r: &Reconstruction) {
             vec![
                 format!("{} {}", i + 1, v.label),
                 format!("#{}", pm(s.value, s.sigma, 3)),
-                format!("#{}", pm(kmh(s.value), s.sigma.map(kmh), 1)),
+                if sys.us() {
+                    format!(
+                        "#{} ({} mph)",
+                        pm(kmh(s.value), s.sigma.map(kmh), 1),
+                        pm(units::mph(s.value), s.sigma.map(units::mph), 1)
+                    )
+                } else {
+                    format!("#{}", pm(kmh(s.value), s.sigma.map(kmh), 1))
+                },
                 format!(
                     "#{}",
                     pm(deg(v.heading.value), v.heading.sigma.map(units::deg), 2)
