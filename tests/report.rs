@@ -445,7 +445,17 @@ fn length_and_width_must_be_positive_numbers() {
         ("length = -1.0", "vehicles[0].length", "> 0"),
         ("length = 0", "vehicles[0].length", "> 0"),
         ("width = nan", "vehicles[0].width", "> 0"),
-        ("width = \"wide\"", "vehicles[0].width", "expected a number"),
+        // A string is a number with a unit ("1.8 m", "71 in"), or refused.
+        (
+            "width = \"wide\"",
+            "vehicles[0].width",
+            "found the string \"wide\", not \"<number> <unit>\"",
+        ),
+        (
+            "width = \"1.8 kg\"",
+            "vehicles[0].width",
+            "accepted units of length",
+        ),
     ] {
         let text = SEED_TEXT.replacen(
             "heading = { min = -90.0, max = 90.0 }  # degrees, unknown",

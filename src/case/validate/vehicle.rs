@@ -68,7 +68,7 @@ impl Validator<'_> {
                 .width
                 .map(|x| {
                     let x = self
-                        .number_in(&x, &k("width"), "m", "the width of the face in m")?
+                        .number_in(&x, &k("width"), "m", "the width of the face in m (> 0)")?
                         .0;
                     let x = self.positive(x, &k("width"), "the width of the face in m")?;
                     self.range(x, &k("width"), &ranges::FACE_WIDTH)
@@ -321,7 +321,7 @@ impl Validator<'_> {
                 .length
                 .map(|x| {
                     let x = self
-                        .number_in(&x, &k("length"), "m", "the overall length in m")?
+                        .number_in(&x, &k("length"), "m", "the overall length in m (> 0)")?
                         .0;
                     let x = self.positive(x, &k("length"), "the overall length in m")?;
                     self.range(x, &k("length"), &ranges::LENGTH)
@@ -331,7 +331,7 @@ impl Validator<'_> {
                 .width
                 .map(|x| {
                     let x = self
-                        .number_in(&x, &k("width"), "m", "the overall width in m")?
+                        .number_in(&x, &k("width"), "m", "the overall width in m (> 0)")?
                         .0;
                     let x = self.positive(x, &k("width"), "the overall width in m")?;
                     self.range(x, &k("width"), &ranges::WIDTH)
