@@ -203,7 +203,15 @@ pub(crate) fn parse(s: &str, kind: Kind) -> Result<(f64, f64), String> {
     let n = normalise(unit);
     let find = |k: Kind| k.units().iter().find(|u| u.names.contains(&n.as_str()));
     if let Some(u) = find(kind) {
-        return Ok((x * u.factor, u.factor));
+        let si = x * u.factor;
+        if !si.is_finite() {
+            return Err(format!(
+                "found the string {t:?}: {x:e} {unit} is beyond the largest number in {} ({:e})",
+                kind.case_unit(),
+                f64::MAX
+            ));
+        }
+        return Ok((si, u.factor));
     }
     if let Some(other) = KINDS.into_iter().find(|&k| find(k).is_some()) {
         return Err(format!(
@@ -330,6 +338,9 @@ mod tests {
         assert!(e.contains("not finite"), "{e}");
         let e = parse("nan mph", Kind::Speed).unwrap_err();
         assert!(e.contains("not finite"), "{e}");
+        // 1e308 kN s overflows to infinity in N·s: refused, never an infinite value.
+        let e = parse("1e308 kN s", Kind::Impulse).unwrap_err();
+        assert!(e.contains("beyond the largest number"), "{e}");
         let e = parse("7900 lb s", Kind::Impulse).unwrap_err();
         assert!(e.contains("lbf"), "{e}");
         // lb is a mass, never a force.
