@@ -994,3 +994,32 @@ fn the_html_report_shows_us_figures_under_units_us() {
     assert!(!metric.contains("mph") && !metric.contains("lbf"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn range_messages_name_the_numbers_as_written_in_sae_axes() {
+    // 120 m/s lateral in SAE axes is −120 m/s in ISO: the warning quotes 120, as written.
+    let text = edit(
+        SEED,
+        &[
+            ("frame = \"body\"", "frame = \"sae\""),
+            (
+                "velocity = [7.64, -3.13, 0.40]",
+                "velocity = [7.64, 120, 0.40]",
+            ),
+        ],
+    );
+    let c = read(&text);
+    assert_eq!(
+        c.vehicles[0].after.as_ref().unwrap().velocity[1].value,
+        -120.0
+    );
+    assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
+    assert_has(
+        &c.warnings[0],
+        &[
+            "`vehicles[0].after.velocity[1]`",
+            "120 is outside the usual",
+        ],
+    );
+    assert!(!c.warnings[0].contains("-120"), "{}", c.warnings[0]);
+}

@@ -464,11 +464,12 @@ impl Validator<'_> {
             "2 components [longitudinal, lateral] in m/s (body frame)",
             "m/s",
         )?;
+        // Ranges are checked on the numbers as written (they are symmetric).
+        self.range_all(&dv, &k("delta_v"), &ranges::DELTA_V)?;
         // SAE J211: the lateral component is positive to the right.
         if self.sae(e.frame.as_deref(), &k("frame"), false)? {
             dv[1] = -dv[1];
         }
-        self.range_all(&dv, &k("delta_v"), &ranges::DELTA_V)?;
         let s = self.sigmas(
             e.delta_v_sigma,
             &k("delta_v_sigma"),
@@ -521,12 +522,12 @@ impl Validator<'_> {
             "2 or 3 components [vx, vy(, vz)] in m/s",
             "m/s",
         )?;
+        self.range_all(&velocity, &k("velocity"), &ranges::SPEED)?;
         if sae {
             for x in velocity.iter_mut().skip(1) {
                 *x = -*x;
             }
         }
-        self.range_all(&velocity, &k("velocity"), &ranges::SPEED)?;
         let vs = self.sigmas(
             a.velocity_sigma,
             &k("velocity_sigma"),
@@ -557,6 +558,7 @@ impl Validator<'_> {
                     "3 components [roll, pitch, yaw] or 1 [yaw] in rad/s",
                     "rad/s",
                 )?;
+                self.range_all(&w, &k("angular_velocity"), &ranges::RATE)?;
                 // SAE J211: pitch and yaw rates change sign, roll does not
                 // (y and z flip; x stays).
                 if rates_sae {
@@ -567,7 +569,6 @@ impl Validator<'_> {
                         }
                     }
                 }
-                self.range_all(&w, &k("angular_velocity"), &ranges::RATE)?;
                 let ws = self.sigmas(
                     a.angular_velocity_sigma,
                     &k("angular_velocity_sigma"),
