@@ -986,6 +986,8 @@ fn the_html_report_shows_us_figures_under_units_us() {
     }
     let us = std::fs::read_to_string(&us).unwrap();
     let metric = std::fs::read_to_string(&metric).unwrap();
+    // Speed bounds 0–60 m/s = 0–134.22 mph; the truck's vx 7.64 m/s = 17.0902 mph.
+    assert_has(&us, &["[0.0, 134.2] mph)", "value (US)", "17.090 mph"]);
     // Masses 1125 and 2895 kg = 2480 and 6382 lb.
     assert_has(
         &us,

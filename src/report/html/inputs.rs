@@ -45,10 +45,15 @@ pub(super) fn quantity(q: &Quantity, unit: &str, scale: f64, prec: usize, speed:
 pub(super) fn inputs_section(d: &mut Doc, input: &ReportInput<'_>) {
     let case = input.case;
     let problem = &input.analysis.problem;
+    let us = input.units.us();
     d.h2("inputs", "Inputs");
     d.p(
         "note",
-        "As read from the case file (its full text is in the audit record). SI units; angles in degrees; speeds also in km/h.",
+        if us {
+            "As read from the case file (its full text is in the audit record). SI units; angles in degrees; speeds also in km/h; US customary units (mph, lb, ft, lbf·s, ft·lbf) beside them (--units us)."
+        } else {
+            "As read from the case file (its full text is in the audit record). SI units; angles in degrees; speeds also in km/h."
+        },
     );
     d.h3("Vehicles");
     let v = &case.vehicles;
@@ -60,7 +65,6 @@ pub(super) fn inputs_section(d: &mut Doc, input: &ReportInput<'_>) {
         rows.push(r);
     };
     add("label", per(&|i| v[i].label.clone()));
-    let us = input.units.us();
     add(
         if us { "mass (kg, lb)" } else { "mass (kg)" },
         per(&|i| {
@@ -102,7 +106,16 @@ pub(super) fn inputs_section(d: &mut Doc, input: &ReportInput<'_>) {
     );
     add(
         "pre-impact speed",
-        per(&|i| quantity(&v[i].speed, "m/s", 1.0, 3, true)),
+        per(&|i| {
+            let q = quantity(&v[i].speed, "m/s", 1.0, 3, true);
+            match v[i].speed {
+                _ if !us => q,
+                Quantity::Known(x) => format!("{q} ({:.1} mph)", units::mph(x)),
+                Quantity::Bounded { min, max } => {
+                    format!("{q} ([{:.1}, {:.1}] mph)", units::mph(min), units::mph(max))
+                }
+            }
+        }),
     );
     add(
         "heading",
@@ -187,22 +200,38 @@ pub(super) fn inputs_section(d: &mut Doc, input: &ReportInput<'_>) {
         .measurements
         .iter()
         .enumerate()
-        .map(|(k, m)| measurement_row(k + 1, m))
+        .map(|(k, m)| {
+            let mut row = measurement_row(k + 1, m);
+            if us {
+                // US customary beside SI (`--units us`): m/s → mph, m → ft, N·s → lbf·s, J → ft·lbf.
+                match (
+                    units::us_customary(m.value, m.observable.unit()),
+                    units::us_customary(m.sigma, m.observable.unit()),
+                ) {
+                    (Some((v, name)), Some((sg, _))) => {
+                        row.push(format!("#{v:.3} {name}"));
+                        row.push(format!("#{sg:.3}"));
+                    }
+                    _ => row.extend([String::new(), String::new()]),
+                }
+            }
+            row
+        })
         .collect();
-    d.table(
-        "measurements",
-        &[
-            "#",
-            "measurement",
-            "key",
-            "#value",
-            "#σ",
-            "unit",
-            "#value (km/h)",
-            "#σ (km/h)",
-        ],
-        &rows,
-    );
+    let mut head = vec![
+        "#",
+        "measurement",
+        "key",
+        "#value",
+        "#σ",
+        "unit",
+        "#value (km/h)",
+        "#σ (km/h)",
+    ];
+    if us {
+        head.extend(["#value (US)", "#σ (US)"]);
+    }
+    d.table("measurements", &head, &rows);
     if !problem.unused.is_empty() {
         d.h3("Measurements kept but not used");
         let rows: Vec<Vec<String>> = problem
