@@ -43,15 +43,15 @@ pub struct RawCase {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawTruth {
-    /// `[v1, v2]`, m/s.
+    /// `[v1, v2]`, m/s (or strings with units, `docs/case-format.md`, "Units").
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub speeds: Option<Vec<f64>>,
-    /// `[h1, h2]`, degrees.
+    pub speeds: Option<Vec<Value>>,
+    /// `[h1, h2]`, degrees (or strings with units).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub headings: Option<Vec<f64>>,
-    /// `[n, t, b]`, N·s.
+    pub headings: Option<Vec<Value>>,
+    /// `[n, t, b]`, N·s (or strings with units).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub impulse: Option<Vec<f64>>,
+    pub impulse: Option<Vec<Value>>,
 }
 
 /// `[protocol]`: what a simulator's protocol states, recorded but not fitted.
@@ -97,9 +97,9 @@ pub struct RawImpact {
     /// Heading of n, degrees: a number or an uncertain input.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub normal: Option<Value>,
-    /// `[S_n, S_t, S_b]`, N·s, for `forward`.
+    /// `[S_n, S_t, S_b]`, N·s (or strings with units), for `forward`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub impulse_vector: Option<Vec<f64>>,
+    pub impulse_vector: Option<Vec<Value>>,
     /// θ = S_n/S_t, for `forward`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub theta: Option<f64>,
@@ -152,6 +152,10 @@ pub struct RawVehicle {
     /// rotations, `docs/inverse.md`, "Line of action from the rotations").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact: Option<Value>,
+    /// The axes of the vehicle's body-frame inputs (`contact`): `"iso"`
+    /// (ISO 8855, the default) or `"sae"` (SAE J211, `docs/conventions.md`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
     /// Post-impact measurements.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub after: Option<RawAfter>,
@@ -170,19 +174,19 @@ pub struct RawVehicle {
     /// Deformation energy, J: `{ value, sigma }`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deformation_energy: Option<Value>,
-    /// Overall length, m (> 0), for the report's sketch.
+    /// Overall length, m (> 0) or a string with a unit, for the report's sketch.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub length: Option<f64>,
-    /// Overall width, m (> 0), for the report's sketch.
+    pub length: Option<Value>,
+    /// Overall width, m (> 0) or a string with a unit, for the report's sketch.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub width: Option<f64>,
+    pub width: Option<Value>,
 }
 
 /// `[vehicles.after]`.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawAfter {
-    /// `"body"` or `"ground"`.
+    /// `"body"` (ISO 8855), `"sae"` (body, SAE J211 axes) or `"ground"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame: Option<String>,
     /// m/s: `[vx, vy]`, `[vx, vy, vz]`, or a table of the components
@@ -196,12 +200,16 @@ pub struct RawAfter {
     /// m/s: the horizontal speed of the CG, `{ value, sigma }`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub speed: Option<Value>,
-    /// rad/s, body axes: 3 components, or 1 (yaw).
+    /// rad/s (or strings with units), body axes: 3 components, or 1 (yaw).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub angular_velocity: Option<Vec<f64>>,
+    pub angular_velocity: Option<Vec<Value>>,
     /// rad/s: one number or one per component.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub angular_velocity_sigma: Option<Value>,
+    /// The axes of `angular_velocity`: `"iso"` or `"sae"`; default `"sae"`
+    /// with `frame = "sae"`, else `"iso"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angular_velocity_frame: Option<String>,
 }
 
 /// `[vehicles.runout]`.
@@ -232,6 +240,9 @@ pub struct RawRunout {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawEdr {
+    /// The axes of `delta_v`: `"iso"` (the default) or `"sae"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
     /// m/s, body frame: `[longitudinal, lateral]`, or a table of the
     /// components recorded (`{ x = -12.3 }`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -241,7 +252,7 @@ pub struct RawEdr {
     pub delta_v_sigma: Option<Value>,
     /// `[x, y, z]`, m, body frame, relative to the CG: where the module sits.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub position: Option<Vec<f64>>,
+    pub position: Option<Vec<Value>>,
 }
 
 /// The keys a table of the case file accepts at `path` (table names, no
@@ -264,7 +275,7 @@ pub fn keys_at(path: &[&str]) -> Option<&'static [&'static str]> {
 
 const STRING: &str = "a string";
 const NUMBER: &str = "a number";
-const NUMBERS: &str = "an array of numbers";
+const NUMBERS: &str = "an array of numbers, or of strings with units";
 const TABLE: &str = "a table";
 
 /// What the key at `path` (table and key names, no indices) holds, or with
@@ -286,15 +297,17 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["vehicles", "label"] => STRING,
         ["vehicles", "inertia"] => "an array",
         ["vehicles", "after" | "runout" | "edr"] => TABLE,
-        ["vehicles", "length" | "width"] => NUMBER,
-        ["vehicles", "after", "frame"] => STRING,
+        ["vehicles", "frame"] => STRING,
+        ["vehicles", "after", "frame" | "angular_velocity_frame"] => STRING,
+        ["vehicles", "edr", "frame"] => STRING,
         ["vehicles", "after", "angular_velocity"] => NUMBERS,
         ["vehicles", "edr", "position"] => NUMBERS,
         _ => return None,
     };
+    // The elements of an array of numbers may be strings with units: they
+    // are read (and their errors given) in validation.
     match (element, whole) {
         (false, w) => Some(w),
-        (true, NUMBERS) => Some(NUMBER),
         (true, _) => None,
     }
 }
@@ -340,7 +353,7 @@ mod tests {
         );
         let vehicle = keys_at(&["vehicles"]).unwrap();
         assert!(vehicle.contains(&"mass") && vehicle.contains(&"runout"));
-        assert_eq!(vehicle.len(), 15);
+        assert_eq!(vehicle.len(), 16);
         assert_eq!(keys_at(&["vehicles", "mass"]), None);
     }
 
@@ -348,8 +361,17 @@ mod tests {
     fn every_typed_key_says_what_it_holds() {
         assert_eq!(expected_at(&["model"], false), Some("a string"));
         assert_eq!(
+            expected_at(&["vehicles", "after", "angular_velocity"], false),
+            Some("an array of numbers, or of strings with units")
+        );
+        // Its elements may be strings with units: checked in validation.
+        assert_eq!(
             expected_at(&["vehicles", "after", "angular_velocity"], true),
-            Some("a number")
+            None
+        );
+        assert_eq!(
+            expected_at(&["vehicles", "edr", "frame"], false),
+            Some("a string")
         );
         // A key of several forms is checked in validation, not here.
         assert_eq!(expected_at(&["vehicles", "mass"], false), None);

@@ -56,7 +56,7 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
             vehicles.push(RawVehicle {
                 label: Some(v.label.clone()),
                 kind: Some("fixed".into()),
-                width: v.width,
+                width: v.width.map(Value::Float),
                 ..RawVehicle::default()
             });
             continue;
@@ -82,7 +82,11 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
         );
         let (angular_velocity, angular_velocity_sigma) = match after[i].angular_velocity {
             Some(w) => (
-                Some(axes.clone().map(|k| noisy(w[k], opts.noise)).collect()),
+                Some(
+                    axes.clone()
+                        .map(|k| Value::Float(noisy(w[k], opts.noise)))
+                        .collect(),
+                ),
                 Some(Value::Float(opts.sigma)),
             ),
             None => (None, None),
@@ -108,8 +112,8 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
                 angular_velocity_sigma,
                 ..RawAfter::default()
             }),
-            length: v.length,
-            width: v.width,
+            length: v.length.map(Value::Float),
+            width: v.width.map(Value::Float),
             ..RawVehicle::default()
         });
     }
@@ -141,15 +145,22 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
         )),
         model: Some(case.model.name().into()),
         truth: Some(RawTruth {
-            speeds: Some(speeds.collect()),
+            speeds: Some(speeds.map(Value::Float).collect()),
             headings: Some(
                 collision
                     .before
                     .iter()
-                    .map(|m| tidy_deg(m.heading))
+                    .map(|m| Value::Float(tidy_deg(m.heading)))
                     .collect(),
             ),
-            impulse: Some(collision.impulse.ntb.iter().copied().collect()),
+            impulse: Some(
+                collision
+                    .impulse
+                    .ntb
+                    .iter()
+                    .map(|x| Value::Float(*x))
+                    .collect(),
+            ),
         }),
         protocol: None,
         priors: None,

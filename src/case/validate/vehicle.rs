@@ -32,6 +32,7 @@ impl Validator<'_> {
             ("speed", v.speed.is_some()),
             ("heading", v.heading.is_some()),
             ("contact", v.contact.is_some()),
+            ("frame", v.frame.is_some()),
             ("after", v.after.is_some()),
             ("runout", v.runout.is_some()),
             ("departure", v.departure.is_some()),
@@ -42,7 +43,7 @@ impl Validator<'_> {
         ];
         if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
             let why = match *key {
-                "contact" => {
+                "contact" | "frame" => {
                     "the contact point of a fixed object is on the vehicle only (give it there)"
                 }
                 "heading" => "a fixed object's orientation is its face's normal, [impact] normal",
@@ -69,10 +70,32 @@ impl Validator<'_> {
             length: None,
             width: v
                 .width
-                .map(|x| self.positive(x, &k("width"), "the width of the face in m"))
-                .map(|x| x.and_then(|x| self.range(x, &k("width"), &ranges::FACE_WIDTH)))
+                .map(|x| {
+                    let x = self
+                        .number_in(&x, &k("width"), "m", "the width of the face in m (> 0)")?
+                        .0;
+                    let x = self.positive(x, &k("width"), "the width of the face in m")?;
+                    self.range(x, &k("width"), &ranges::FACE_WIDTH)
+                })
                 .transpose()?,
         })
+    }
+
+    /// A frame key of body-frame data: `"iso"` (ISO 8855) or `"sae"` (SAE
+    /// J211: y right, z down); `default` where absent. `true` for SAE.
+    fn sae(&self, v: Option<&str>, key: &str, default: bool) -> Result<bool, CaseError> {
+        match v {
+            None => Ok(default),
+            Some("iso") => Ok(false),
+            Some("sae") => Ok(true),
+            Some(other) => Err(self.err(
+                key,
+                format!(
+                    "expected \"iso\" (ISO 8855: x forward, y left, z up) or \"sae\" (SAE J211: x forward, y right, z down), found {:?}",
+                    clip(other, 60)
+                ),
+            )),
+        }
     }
 
     pub(super) fn vehicle(
@@ -189,8 +212,11 @@ impl Validator<'_> {
                     .expect("known"),
             ),
         };
+        // SAE J211 body axes to ISO 8855: y and z change sign
+        // (docs/conventions.md, "SAE J211 vehicle frame").
+        let sae = self.sae(v.frame.as_deref(), &k("frame"), false)?;
         let (contact, contact_bounds) = match v.contact {
-            Some(Value::Table(t)) => (None, Some(self.contact_bounds(&t, &k("contact"))?)),
+            Some(Value::Table(t)) => (None, Some(self.contact_bounds(&t, &k("contact"), sae)?)),
             Some(Value::Array(c)) => {
                 if c.len() != 3 {
                     return Err(self.err(&k("contact"), format!("expected [x, y, z] in m (body frame, from the CG), found {} component(s)", c.len())));
@@ -206,6 +232,7 @@ impl Validator<'_> {
                         false,
                     )?;
                     self.range_input(&input, &key, &ranges::CONTACT)?;
+                    let input = if sae && j > 0 { input.negated() } else { input };
                     r[j] = self
                         .nominal(input, InputKey::Contact(i, j), 1.0, uncertain)
                         .expect("not bounds");
@@ -314,13 +341,23 @@ impl Validator<'_> {
             contact_bounds,
             length: v
                 .length
-                .map(|x| self.positive(x, &k("length"), "the overall length in m"))
-                .map(|x| x.and_then(|x| self.range(x, &k("length"), &ranges::LENGTH)))
+                .map(|x| {
+                    let x = self
+                        .number_in(&x, &k("length"), "m", "the overall length in m (> 0)")?
+                        .0;
+                    let x = self.positive(x, &k("length"), "the overall length in m")?;
+                    self.range(x, &k("length"), &ranges::LENGTH)
+                })
                 .transpose()?,
             width: v
                 .width
-                .map(|x| self.positive(x, &k("width"), "the overall width in m"))
-                .map(|x| x.and_then(|x| self.range(x, &k("width"), &ranges::WIDTH)))
+                .map(|x| {
+                    let x = self
+                        .number_in(&x, &k("width"), "m", "the overall width in m (> 0)")?
+                        .0;
+                    let x = self.positive(x, &k("width"), "the overall width in m")?;
+                    self.range(x, &k("width"), &ranges::WIDTH)
+                })
                 .transpose()?,
         })
     }
@@ -489,7 +526,13 @@ impl Validator<'_> {
 
     /// `contact = { min = [x, y, z], max = [x, y, z] }`: a box (m, body
     /// frame, from the CG) with min ≤ max in every component.
-    fn contact_bounds(&self, t: &toml::Table, key: &str) -> Result<ContactBounds, CaseError> {
+    /// With `sae`, the box is given in SAE J211 axes (y and z flipped).
+    fn contact_bounds(
+        &self,
+        t: &toml::Table,
+        key: &str,
+        sae: bool,
+    ) -> Result<ContactBounds, CaseError> {
         self.table_keys(t, key, &["min", "max"])?;
         let expected = "[x, y, z] in m (body frame, from the CG)";
         let corner = |name: &str| -> Result<Vector3<f64>, CaseError> {
@@ -504,13 +547,11 @@ impl Validator<'_> {
                     format!("expected {expected}, found {} component(s)", a.len()),
                 ));
             }
-            let mut r = Vector3::zeros();
-            for (j, x) in a.iter().enumerate() {
-                let kj = format!("{k}[{j}]");
-                r[j] = self.number(x, &kj, "a coordinate in m")?;
-                self.range(r[j], &kj, &ranges::CONTACT)?;
+            let (x, _) = self.vector(a, &k, &[3], expected, "m")?;
+            for (j, x) in x.iter().enumerate() {
+                self.range(*x, &format!("{k}[{j}]"), &ranges::CONTACT)?;
             }
-            Ok(r)
+            Ok(Vector3::new(x[0], x[1], x[2]))
         };
         let (min, max) = (corner("min")?, corner("max")?);
         if let Some(j) = (0..3).find(|&j| min[j] > max[j]) {
@@ -521,6 +562,15 @@ impl Validator<'_> {
                     min[j], max[j]
                 ),
             ));
+        }
+        if sae {
+            // y and z change sign, so each pair of bounds swaps.
+            let flip = |v: Vector3<f64>| Vector3::new(v.x, -v.y, -v.z);
+            let (a, b) = (flip(max), flip(min));
+            return Ok(ContactBounds {
+                min: Vector3::new(min.x, a.y, a.z),
+                max: Vector3::new(max.x, b.y, b.z),
+            });
         }
         Ok(ContactBounds { min, max })
     }
@@ -546,20 +596,28 @@ impl Validator<'_> {
             "m/s",
             &ranges::DELTA_V,
         )?;
+        // SAE J211: the lateral component (and the module's y, z) are
+        // positive to the right (down); ranges were checked as written.
+        let sae = self.sae(e.frame.as_deref(), &k("frame"), false)?;
+        let flip = |axis: usize, x: f64| if sae && axis > 0 { -x } else { x };
         let mut delta_v = [None; 2];
         for (axis, m) in components {
-            delta_v[axis] = Some(m);
+            delta_v[axis] = Some(Measured {
+                value: flip(axis, m.value),
+                sigma: m.sigma,
+            });
         }
         let position = match e.position {
             Some(p) => {
-                let p = self.vector(
+                let (p, _) = self.vector(
                     &p,
                     &k("position"),
                     &[3],
                     "[x, y, z] in m (body frame, from the CG): where the recorder module sits",
+                    "m",
                 )?;
                 self.range_all(&p, &k("position"), &ranges::CONTACT)?;
-                Some(Vector3::new(p[0], p[1], p[2]))
+                Some(Vector3::new(p[0], flip(1, p[1]), flip(2, p[2])))
             }
             None => None,
         };
@@ -574,26 +632,28 @@ impl Validator<'_> {
                 "empty: expected at least one measured component: velocity (with velocity_sigma), speed = { value, sigma } or angular_velocity (with angular_velocity_sigma)",
             ));
         }
-        let frame = match a.frame.as_deref() {
-            Some("body") => VelocityFrame::Body,
-            Some("ground") => VelocityFrame::Ground,
+        let frames = "\"body\" (ISO 8855), \"sae\" (body, SAE J211 axes) or \"ground\"";
+        // `"sae"`: body-frame values in SAE J211 axes, turned into ISO 8855
+        // here (docs/conventions.md, "SAE J211 vehicle frame").
+        let (frame, sae) = match a.frame.as_deref() {
+            Some("body") => (VelocityFrame::Body, false),
+            Some("sae") => (VelocityFrame::Body, true),
+            Some("ground") => (VelocityFrame::Ground, false),
             Some(other) => {
                 return Err(self.err(
                     &k("frame"),
-                    format!(
-                        "expected \"body\" or \"ground\", found {:?}",
-                        clip(other, 60)
-                    ),
+                    format!("expected {frames}, found {:?}", clip(other, 60)),
                 ));
             }
             None if a.velocity.is_some() => {
                 return Err(self.err(
                     &k("frame"),
-                    "missing; expected \"body\" or \"ground\": the frame of velocity",
+                    format!("missing; expected {frames}: the frame of velocity"),
                 ));
             }
-            // No velocity: the frame enters nothing.
-            None => VelocityFrame::Ground,
+            // No velocity: the frame enters nothing (rates say their own
+            // axes in angular_velocity_frame).
+            None => (VelocityFrame::Ground, false),
         };
         let components = match &a.velocity {
             Some(v) => self.components(
@@ -639,7 +699,36 @@ impl Validator<'_> {
             }
             None => None,
         };
+        // SAE J211: y and z of a body-frame velocity change sign (ranges
+        // were checked on the numbers as written).
+        let components: Vec<(usize, Measured)> = components
+            .into_iter()
+            .map(|(axis, m)| {
+                if sae && axis > 0 {
+                    (
+                        axis,
+                        Measured {
+                            value: -m.value,
+                            sigma: m.sigma,
+                        },
+                    )
+                } else {
+                    (axis, m)
+                }
+            })
+            .collect();
         let (velocity_axes, velocity) = components.into_iter().unzip();
+        if a.angular_velocity_frame.is_some() && a.angular_velocity.is_none() {
+            return Err(self.err(
+                &k("angular_velocity_frame"),
+                "given without angular_velocity",
+            ));
+        }
+        let rates_sae = self.sae(
+            a.angular_velocity_frame.as_deref(),
+            &k("angular_velocity_frame"),
+            sae,
+        )?;
         let angular_velocity = match a.angular_velocity {
             None => {
                 if a.angular_velocity_sigma.is_some() {
@@ -651,17 +740,28 @@ impl Validator<'_> {
                 AngularVelocity::None
             }
             Some(w) => {
-                let w = self.vector(
+                let (mut w, factors) = self.vector(
                     &w,
                     &k("angular_velocity"),
                     &[1, 3],
                     "3 components [roll, pitch, yaw] or 1 [yaw] in rad/s",
+                    "rad/s",
                 )?;
                 self.range_all(&w, &k("angular_velocity"), &ranges::RATE)?;
+                // SAE J211: pitch and yaw rates change sign, roll does not
+                // (y and z flip; x stays).
+                if rates_sae {
+                    let n = w.len();
+                    for (j, x) in w.iter_mut().enumerate() {
+                        if n == 1 || j > 0 {
+                            *x = -*x;
+                        }
+                    }
+                }
                 let ws = self.sigmas(
                     a.angular_velocity_sigma,
                     &k("angular_velocity_sigma"),
-                    w.len(),
+                    &factors,
                     "rad/s",
                     &ranges::RATE,
                 )?;
