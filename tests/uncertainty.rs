@@ -165,8 +165,9 @@ fn monte_carlo_is_reproducible_across_thread_counts() {
 /// the bound and says so.
 #[test]
 fn profile_interval_stops_at_a_bound() {
-    let mut case = precrash::case::read(std::path::Path::new(SEED_CASE)).unwrap();
-    // Truck speed ≤ 19.43 m/s: the estimate (19.418 ± 0.021) is 0.6 σ below the bound.
+    let free = precrash::case::read(std::path::Path::new(SEED_CASE)).unwrap();
+    let mut case = free.clone();
+    // Truck speed ≤ 19.43 m/s: the estimate (19.416 ± 0.021) is 0.7 σ below the bound.
     case.vehicles[0].speed = precrash::case::Quantity::Bounded {
         min: 0.0,
         max: 19.43,
@@ -176,29 +177,46 @@ fn profile_interval_stops_at_a_bound() {
         monte_carlo: None,
         progress: None,
     };
+    let reference = reconstruct_with(&free, &Settings::default(), &u).unwrap();
+    let unbounded = &reference.vehicles[0].speed;
+    assert!(
+        unbounded.value + 1.96 * unbounded.sigma.unwrap() > 19.43,
+        "the linear interval of the free fit runs past the bound: {unbounded:?}"
+    );
     let r = reconstruct_with(&case, &Settings::default(), &u).unwrap();
     let s = &r.vehicles[0].speed;
-    let lin = s
-        .intervals
-        .iter()
-        .find(|c| c.method == CiMethod::Linear)
-        .unwrap();
+    // The 95 % profile runs to the bound: the bound, not the data, decides
+    // the upper end, so the answer is "limited by a bound", the range is the
+    // answer and no ± is given (issue 9).
+    assert_eq!(r.status, Status::BoundLimited, "{}", r.status_detail);
+    assert!(
+        r.status_detail.contains("its upper bound"),
+        "{}",
+        r.status_detail
+    );
+    assert!(s.sigma.is_none(), "{s:?}");
+    assert!(
+        s.intervals.iter().all(|c| c.method != CiMethod::Linear),
+        "{s:?}"
+    );
     let prof = s
         .intervals
         .iter()
         .find(|c| c.method == CiMethod::Profile)
         .unwrap();
-    // 19.418 + 1.96 · 0.021 runs past the bound: the linear interval is
-    // clipped to the range and its upper end flagged open.
-    assert!(
-        s.value + 1.96 * s.sigma.unwrap() > 19.43,
-        "the linear interval would run past the bound"
-    );
-    assert!((lin.hi - 19.43).abs() < 1e-12 && lin.open.1, "{lin:?}");
     assert!((prof.hi - 19.43).abs() < 1e-9 && prof.open.1, "{prof:?}");
     assert_eq!(s.ci95().unwrap().method, CiMethod::Profile);
-    // Its lower end is a real crossing, close to the linear one.
-    assert!(!prof.open.0 && (prof.lo - lin.lo).abs() < 0.005);
+    // Its lower end is a real crossing, within 5 mm/s of the free fit's
+    // profile lower end (the bound is 0.7 σ away and barely moves it).
+    let free_prof = unbounded
+        .intervals
+        .iter()
+        .find(|c| c.method == CiMethod::Profile)
+        .unwrap();
+    assert!(
+        !prof.open.0 && (prof.lo - free_prof.lo).abs() < 0.005,
+        "{prof:?} vs {free_prof:?}"
+    );
 }
 
 /// Δχ² at the profile's ends is 3.84 (checked by refitting independently with
