@@ -460,15 +460,20 @@ def check(out, case, info, truth):
             cov.setdefault(key + " (its region active)", []).append(hit)
             if hit is False and not po.get("at_bound"):
                 cov.setdefault("line at active region, ci95 misses truth, at_bound false", []).append(False)
+        crosses = info["truth_crosses"].get(i, {}).get(ln["form"])
         if z is not None and abs(z) > 4:
-            cls = "line-truth-beyond-4-sigma"
-            if reg and reg[0] == "box-out":
-                cls = "box-out-confident-wrong" if not active else "box-out-active-but-converged"
-            elif reg and reg[0] == "outline" and reg[1] == "tight":
-                cls = "tight-outline-confident-wrong" if not active else "tight-outline-active-but-converged"
+            if crosses is None:
+                cls = "line-truth-beyond-4-sigma"
+            elif crosses:
+                cls = ("line-held-at-region-edge-overconfident" if active
+                       else "line-truth-beyond-4-sigma-region-contains-truth")
+            else:
+                cls = ("line-held-by-region-excluding-truth-converged-tight" if active
+                       else "region-excluding-truth-confident-wrong-no-active")
             v.append((cls, f"vehicle {i + 1} ({ln['form']}): plan_offset {po['value']:.4f} ± {po.get('sigma')}, "
                            f"ci95 {po['ci95']}, truth {to:.4f}, z {z:+.1f}; direction off truth {ang:.2f}°; region {reg}; "
-                           f"active {active}; chi2 {out['chi2']:.3f}/{out['dof']}"))
+                           f"active {active}; at_bound {po.get('at_bound')}; true line crosses region {crosses}; "
+                           f"chi2 {out['chi2']:.3f}/{out['dof']}"))
         # region holds
         if reg and reg[0] in ("box-in", "box-out", "outline"):
             lo, hi = reg[-2], reg[-1]
@@ -481,8 +486,6 @@ def check(out, case, info, truth):
             if not ok:
                 v.append(("region-violated", f"vehicle {i + 1} ({ln['form']}) line does not cross its {reg[0]} "
                                              f"{lo}..{hi}: plan_offset {po['value']:.5f}, direction {u.round(5).tolist()}"))
-        if reg and reg[0] == "box-out" and not active:
-            cov.setdefault("box-out-converged-no-active", []).append(False)
         if ln["form"] == "full":
             foot = ln.get("foot")
             if not foot or any(est_ok(f) for f in foot):
@@ -610,6 +613,14 @@ def main():
                 tag += "+yaw-only"
             tags.append(tag)
         info["regions"] = regions
+        crosses = {}
+        for i, reg in regions.items():
+            t = truth[i]
+            lo, hi = reg[-2], reg[-1]
+            plan = plan_line_crosses_rect(t["r"][:2], t["S"][:2], lo[:2], hi[:2], tol=0.0)
+            full = plan if reg[0] == "outline" else line_crosses_box(t["r"], t["S"], lo, hi, tol=0.0)
+            crosses[i] = {"yaw": plan, "full": full}
+        info["truth_crosses"] = crosses
         info["truth_speeds"] = case0["truth"]["speeds"]
         label = f"{info['shape']} {info['layout']} ev={ev or '-'} " + " ".join(tags)
         cpath = os.path.join(a.work, f"r{runs:03d}.toml")
@@ -661,9 +672,10 @@ def main():
                         c[0] += bool(h)
                         c[1] += 1
             for i in regions:
-                if regions[i][0] == "box-out":
-                    act = [c for c in out.get("active_constraints") or [] if "line of action" in c]
-                    bo = by_shape.setdefault("box-out outcome", {})
+                if not all(crosses[i].values()):
+                    lab = case["vehicles"][i]["label"]
+                    act = [c for c in out.get("active_constraints") or [] if f"line of action of {lab} " in c]
+                    bo = by_shape.setdefault("region excl. truth", {})
                     k = f"{status}{' +active' if act else ''}"
                     bo[k] = bo.get(k, 0) + 1
         statuses[status] = statuses.get(status, 0) + 1
