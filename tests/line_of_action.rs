@@ -290,7 +290,73 @@ fn a_contact_box_bounds_the_line() {
         "{:?}",
         r.active_constraints
     );
+    // Held at the box's edge: no ± on the line, and its interval is the
+    // range of plan offsets of lines along S that cross the box (by hand
+    // from the box's eight corners: offset = (c_x S_y − c_y S_x) / |S_h|).
+    let l = &r.lines_of_action[0];
+    assert!(
+        l.plan_offset.at_bound && l.plan_offset.sigma.is_none(),
+        "{l:?}"
+    );
+    assert!(
+        l.foot
+            .as_ref()
+            .unwrap()
+            .iter()
+            .all(|f| f.sigma.is_none() && f.at_bound)
+    );
+    let ci = l.plan_offset.ci95().unwrap();
+    assert_eq!(ci.method, precrash::estimation::result::CiMethod::Region);
+    let d = l.direction_body;
+    let offsets: Vec<f64> = [2.6, 3.0]
+        .iter()
+        .flat_map(|x| [0.5, 1.0].map(|y| (x * d.y - y * d.x) / d.x.hypot(d.y)))
+        .collect();
+    let lo = offsets.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = offsets.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (ci.lo - lo).abs() < 1e-9 && (ci.hi - hi).abs() < 1e-9,
+        "{ci:?} vs [{lo}, {hi}]"
+    );
+    let v = l.plan_offset.value;
+    assert!(v >= lo - 1e-6 && v <= hi + 1e-6, "{v} outside [{lo}, {hi}]");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A fit with as many unknowns as measurements is exact unless a bound holds
+/// it off the data; then its χ² is tested on the number of active bounds
+/// (chi-bar-square upper bound, `docs/uncertainty.md`, "At a bound"). Found by
+/// the line fuzzer: an outline smaller than the true lever arm, χ² 16.9 on 0
+/// degrees of freedom, once reported converged.
+#[test]
+fn a_fit_held_off_an_exact_fit_is_tested() {
+    let path = root().join("tests/data/fuzz/outline-too-small-dof0.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let r = fit(&text, "outline-too-small-dof0.toml");
+    assert_eq!(r.dof, 0);
+    assert!(r.chi2 > 10.0, "{}", r.chi2);
+    assert_eq!(r.status, Status::ModelRejected, "{}", r.status_detail);
+    assert!(
+        r.status_detail.contains("held off an exact fit by 1"),
+        "{}",
+        r.status_detail
+    );
+    // The χ² tail on one degree of freedom in closed form: erfc(√(χ²/2)).
+    let p = r.p_value.unwrap();
+    let expect = erfc((r.chi2 / 2.0).sqrt());
+    assert!((p - expect).abs() < 1e-6 * expect, "{p} vs {expect}");
+}
+
+/// erfc by its continued fraction (Abramowitz & Stegun 7.1.14 form, Lentz),
+/// accurate to ~1e-12 for x > 2; here x ≈ 2.9.
+fn erfc(x: f64) -> f64 {
+    assert!(x > 2.0);
+    // erfc x = exp(−x²)/√π · 1/(x + 1/2/(x + 1/(x + 3/2/(x + 2/(x + …)))))
+    let mut f = x;
+    for k in (1..200).rev() {
+        f = x + (k as f64 / 2.0) / f;
+    }
+    (-x * x).exp() / std::f64::consts::PI.sqrt() / f
 }
 
 #[test]
@@ -320,6 +386,12 @@ fn an_outline_bounds_the_plan_view_line() {
             .any(|c| c.contains("line of action of Saloon within its outline")),
         "{:?}",
         r.active_constraints
+    );
+    // Held by the outline: never converged with a ± on the line.
+    assert_ne!(r.status, Status::Converged, "{}", r.status_detail);
+    assert!(
+        l.plan_offset.at_bound && l.plan_offset.sigma.is_none(),
+        "{l:?}"
     );
 }
 

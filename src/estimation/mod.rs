@@ -97,7 +97,14 @@ pub fn reconstruct_with(
     }
     // A speed limited by a bound has no ± : its profile range is the answer,
     // so the profiles run whether asked for or not.
-    if u.profiles || r.status == Status::BoundLimited {
+    // A rejected model's profile means little (a χ² difference where χ²
+    // itself fails) and costs the most there: skipped, and said so.
+    if u.profiles && r.status == Status::ModelRejected {
+        r.warnings.push(
+            "profiles not run: the model is rejected, and a χ² difference means little where χ² itself fails; the linearised intervals are shown for orientation only".to_string(),
+        );
+    }
+    if (u.profiles && r.status != Status::ModelRejected) || r.status == Status::BoundLimited {
         let mut targets: Vec<(profile::Target, Option<f64>)> = problem
             .inner
             .iter()

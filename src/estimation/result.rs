@@ -96,6 +96,10 @@ pub enum CiMethod {
     MonteCarlo,
     /// Δχ² = 3.84 of the χ² profile.
     Profile,
+    /// The range a bound region allows: a line of action held at the edge
+    /// of its contact box or outline lies somewhere in the region's range
+    /// (`docs/inverse.md`, "Line of action from the rotations").
+    Region,
 }
 
 impl CiMethod {
@@ -105,6 +109,7 @@ impl CiMethod {
             CiMethod::Linear => "linear",
             CiMethod::MonteCarlo => "monte-carlo",
             CiMethod::Profile => "profile",
+            CiMethod::Region => "region",
         }
     }
 }
@@ -149,9 +154,19 @@ impl Estimate {
     /// `docs/uncertainty.md`, "Which interval is the headline").
     pub fn ci95(&self) -> Option<&Interval> {
         let order = if self.sigma.is_none() && self.estimated {
-            [CiMethod::Profile, CiMethod::MonteCarlo, CiMethod::Linear]
+            [
+                CiMethod::Profile,
+                CiMethod::MonteCarlo,
+                CiMethod::Linear,
+                CiMethod::Region,
+            ]
         } else {
-            [CiMethod::MonteCarlo, CiMethod::Profile, CiMethod::Linear]
+            [
+                CiMethod::MonteCarlo,
+                CiMethod::Profile,
+                CiMethod::Linear,
+                CiMethod::Region,
+            ]
         };
         order
             .iter()
@@ -414,6 +429,13 @@ pub fn assemble(
         .collect();
     let constraint_refs: Vec<&dyn Fn(&State) -> f64> =
         constraint_fns.iter().map(|f| f.as_ref()).collect();
+    // A line of action whose region (contact box or outline) is active: the
+    // rotations would put it outside, so the region, not the data, places it.
+    let held: [bool; 2] = [0, 1].map(|i| {
+        kinds
+            .iter()
+            .any(|k| matches!(k, ConstraintKind::LineRegion { vehicle, .. } if *vehicle == i))
+    });
     // What the tool reconstructs: the pre-impact speeds and unknown headings.
     // An undetermined direction elsewhere (impulse split, inputs) is nuisance.
     let interest: Vec<ParamKind> = problem
@@ -494,7 +516,7 @@ pub fn assemble(
         // (found by fuzzing: e pushed to 1 while the truth was e = 0 at
         // Δχ² 0.6, a heading 14 σ off). A constraint that only stops a
         // nuisance (a binormal impulse nothing measures) leaves them be.
-        let narrowed: Vec<String> = interest
+        let mut narrowed: Vec<String> = interest
             .iter()
             .filter(|k| match (lin.sigma_param(**k), relaxed.sigma_param(**k)) {
                 (Some(on), Some(off)) => on < 0.9 * off,
@@ -503,6 +525,15 @@ pub fn assemble(
             })
             .map(|k| problem.param_name(*k))
             .collect();
+        // An active line region pins the line's offset by construction (found
+        // by fuzzing: boxes that miss the true line gave CONVERGED with the
+        // line at the box's edge, ± 5 mm, 75 σ from the truth, and speeds
+        // that missed their intervals).
+        narrowed.extend(
+            (0..2)
+                .filter(|i| held[*i])
+                .map(|i| format!("the line of action of {}", problem.labels[i])),
+        );
         match relaxed.null_direction.clone() {
             Some(d) => {
                 unconstrained = Some(relaxed);
@@ -664,8 +695,23 @@ pub fn assemble(
         .filter(|(_, c)| c.equality)
         .count();
     let dof = dof + equalities as i64;
-    let p_value = if dof > 0 {
-        stats::chi2_p_value(chi2, dof as usize)
+    // An "exact" fit (dof 0) whose χ² is not zero: active inequalities hold
+    // the fit off the data (found by fuzzing: χ² 16.9 on 0 degrees of
+    // freedom, an outline excluding the true line, reported converged). Under
+    // the model the constrained χ² follows a chi-bar-square law, a mixture of
+    // χ²_j for j = dof … dof + k with k active inequalities (Silvapulle & Sen,
+    // "Constrained Statistical Inference", Wiley 2005, ch. 3); χ²_{dof+k}
+    // dominates every term, so its tail is an upper bound on the p-value and
+    // a rejection on it is safe (`docs/uncertainty.md`, "Goodness of fit").
+    let tested_on = if dof > 0 {
+        dof as usize
+    } else if dof == 0 && chi2 > 0.0 {
+        deciding.len()
+    } else {
+        0
+    };
+    let p_value = if tested_on > 0 {
+        stats::chi2_p_value(chi2, tested_on)
     } else {
         None
     };
@@ -758,11 +804,47 @@ pub fn assemble(
                 ),
             });
             let n = line.impulse_body.norm();
+            let mut plan_offset = derived(line.plan_offset.unwrap_or(f64::NAN), &offset);
+            let mut foot = foot;
+            if let (true, Some(r)) = (held[i], problem.line_regions[i]) {
+                // Held at its region's edge: no ± (it holds only if the
+                // region held exactly); the honest range is every plan-view
+                // offset of a line along S that crosses the region.
+                let sv = line.impulse_body;
+                let sh = sv.x.hypot(sv.y);
+                let offsets: Vec<f64> = r
+                    .corners()
+                    .iter()
+                    .map(|c| (c.x * sv.y - c.y * sv.x) / sh)
+                    .collect();
+                let lo = offsets.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = offsets.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                plan_offset.sigma = None;
+                plan_offset.at_bound = true;
+                plan_offset.intervals = if sh > 0.0 && lo.is_finite() && hi.is_finite() {
+                    vec![Interval {
+                        lo,
+                        hi,
+                        method: CiMethod::Region,
+                        open: (true, true),
+                        through_infinity: false,
+                    }]
+                } else {
+                    Vec::new()
+                };
+                if let Some(f) = foot.as_mut() {
+                    for e in f.iter_mut() {
+                        e.sigma = None;
+                        e.at_bound = true;
+                        e.intervals.clear();
+                    }
+                }
+            }
             Some(LineOfActionEstimate {
                 vehicle: i,
                 label: problem.labels[i].clone(),
                 form: line.form.name(),
-                plan_offset: derived(line.plan_offset.unwrap_or(f64::NAN), &offset),
+                plan_offset,
                 foot,
                 direction_body: if n > 0.0 {
                     line.impulse_body / n
@@ -1014,11 +1096,20 @@ pub fn assemble(
             },
         )
     } else if let (Some(p), Some(w)) = (p_value, worst) {
+        let on = if dof == 0 {
+            format!(
+                "0 degrees of freedom, held off an exact fit by {tested_on} active bound{} or constraint{} (tested on {tested_on})",
+                if tested_on == 1 { "" } else { "s" },
+                if tested_on == 1 { "" } else { "s" }
+            )
+        } else {
+            format!("{dof} degrees of freedom")
+        };
         if p < settings.reject_p_value {
             (
                 Status::ModelRejected,
                 format!(
-                    "χ² = {} on {dof} degrees of freedom (p = {p:.2e} < {}); worst residual: {} ({:+.2} σ)",
+                    "χ² = {} on {on} (p = {p:.2e} < {}); worst residual: {} ({:+.2} σ)",
                     units::chi2(chi2),
                     settings.reject_p_value,
                     w.measurement,
@@ -1028,10 +1119,7 @@ pub fn assemble(
         } else {
             (
                 Status::Converged,
-                format!(
-                    "χ² = {} on {dof} degrees of freedom (p = {p:.3})",
-                    units::chi2(chi2)
-                ),
+                format!("χ² = {} on {on} (p = {p:.3})", units::chi2(chi2)),
             )
         }
     } else {

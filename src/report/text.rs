@@ -329,6 +329,15 @@ pub fn reconstruction_in(r: &Reconstruction, sys: System) -> String {
         if let Some(region) = &l.region {
             let _ = write!(o, "; {region}");
         }
+        if l.plan_offset.at_bound {
+            let range = l.plan_offset.ci95().map_or(String::new(), |c| {
+                format!(": anywhere in [{:.3}, {:.3}] m", c.lo, c.hi)
+            });
+            let _ = write!(
+                o,
+                "; HELD AT THE EDGE of its region (the rotations would put it outside; the region, not the data, places it{range})"
+            );
+        }
         let _ = writeln!(o);
     }
     if let Some(c) = &r.planar {
