@@ -147,3 +147,49 @@ heading = 180.0
     assert!(j["vehicles"][0]["angular_velocity_after"].is_null());
     assert!(j["energy_dissipated"].is_null());
 }
+
+/// An impact law that creates kinetic energy (θ = −0.2 with e = 0.1 on the
+/// example: the tangential share drives the sliding instead of resisting it)
+/// is printed, with a warning, but is no answer: exit 1, and no synthetic case
+/// is written from it (`docs/output.md`, "Exit codes").
+#[test]
+fn an_impulse_that_gains_energy_exits_1_and_writes_no_case() {
+    let text = std::fs::read_to_string(EXAMPLE).unwrap();
+    let text = text.replace("theta = -3.0 ", "theta = -0.2 ");
+    assert!(text.contains("theta = -0.2"));
+    let case = temp("gains.toml");
+    std::fs::write(&case, text).unwrap();
+    let out = temp("gains-out.toml");
+    let _ = std::fs::remove_file(&out);
+    let o = precrash(&[
+        "forward",
+        case.to_str().unwrap(),
+        "--json",
+        "--write-case",
+        out.to_str().unwrap(),
+        "--noise",
+        "0.05",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("gains") && err.contains("not writing"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a case was written from an unphysical truth");
+    // The prediction is printed all the same, with its energy gain.
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let dissipated = j["energy_dissipated"].as_f64().unwrap();
+    assert!(dissipated < -1e5, "{dissipated}");
+    // No temporary file is left beside the output either.
+    let dir = out.parent().unwrap();
+    let stem = out.file_name().unwrap().to_string_lossy().to_string();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().to_string();
+        assert!(
+            !(name.contains(&stem) && name != stem),
+            "left behind: {name}"
+        );
+    }
+    let _ = std::fs::remove_file(&case);
+}

@@ -390,9 +390,13 @@ pub fn run(args: ForwardArgs) -> ExitCode {
     // An impact law can be stated that creates kinetic energy (θ's sign
     // against the sliding direction, a large restitution with a large
     // tangential share): no collision does that, and reconstruct will say so.
-    if let Some(e) = collision.energy_dissipated()
-        && e < -1e-9 * (1.0 + e.abs())
-    {
+    // The prediction is printed (it shows what the stated law implies) but
+    // is no answer: exit 1, and no synthetic case is written from it (its
+    // "truth" would be one no collision can have).
+    let gains = collision
+        .energy_dissipated()
+        .filter(|e| *e < -1e-9 * (1.0 + e.abs()));
+    if let Some(e) = gains {
         say!(
             "precrash: warning: this impulse gains {:.1} kJ of kinetic energy: not a physical collision (check θ's sign against the sliding direction at the contact, and the restitution)",
             -e / 1e3
@@ -406,6 +410,15 @@ pub fn run(args: ForwardArgs) -> ExitCode {
     // A closed pipe on stdout still writes the case.
     if let Err(e) = deliver(stdout, &text) {
         return fail(&e.to_string());
+    }
+    if gains.is_some() {
+        if let Some((out, _)) = written {
+            say!(
+                "precrash: not writing {}: a synthetic case from a collision that gains kinetic energy would state a truth no collision can have",
+                out.name()
+            );
+        }
+        return ExitCode::from(1);
     }
     if let Some((out, opts)) = written {
         let mut raw = case::synthetic::synthetic_case(&case, &collision, opts);
