@@ -138,6 +138,11 @@ class Problem:
         vehicles = case.get("vehicles", [])
         if len(vehicles) != 2:
             raise Unsupported("needs exactly two [[vehicles]]")
+        for i, v in enumerate(vehicles):
+            if v.get("kind") == "fixed":
+                raise Unsupported(f"vehicles[{i}] is a fixed object (no mass): not in the baseline")
+            if "mass" not in v:
+                raise Unsupported(f"vehicles[{i}] has no mass")
         impact = case.get("impact", {})
         priors = case.get("priors", {})
         for key in ("theta", "theta_b", "restitution"):
