@@ -462,3 +462,42 @@ fn prior_on_theta_is_a_pseudo_measurement() {
     );
     assert!(r.residuals.iter().any(|x| x.key == "priors.theta"));
 }
+
+/// Each Monte Carlo refit keeps the best inner solution its search found:
+/// the inner block is warm-started, and a second solve at the answer's outer
+/// point could land in a worse inner minimum (found on `evidence-edr`:
+/// sample 362 of seed 1 ended at χ² 3306 where its search had reached 8.1,
+/// and entered the percentiles). A refit can always return to the point
+/// estimate, whose χ² against a sample's data is below
+/// (√χ²_point + √χ²₆(1 − 10⁻⁶))² = (√2.36 + √38.26)² ≈ 59.7 but for one
+/// sample in 10⁶ (6 measurements).
+#[test]
+fn monte_carlo_refits_keep_their_best_inner_solution() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/evidence-edr.toml");
+    let case = precrash::case::read(std::path::Path::new(path)).unwrap();
+    let u = Uncertainty {
+        profiles: false,
+        monte_carlo: Some((363, 1)),
+        progress: None,
+    };
+    let r = reconstruct_with(&case, &Settings::default(), &u).unwrap();
+    assert!((r.chi2 - 2.36).abs() < 0.01, "{}", r.chi2);
+    let mc = r.monte_carlo.unwrap();
+    let worst = mc
+        .samples
+        .iter()
+        .filter(|s| s.ok)
+        .max_by(|a, b| a.chi2.total_cmp(&b.chi2))
+        .unwrap();
+    assert!(
+        worst.chi2 < 59.7,
+        "sample {}: χ² {}",
+        worst.index,
+        worst.chi2
+    );
+    assert!(
+        mc.samples[362].ok && mc.samples[362].chi2 < 59.7,
+        "{:?}",
+        mc.samples[362]
+    );
+}

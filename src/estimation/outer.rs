@@ -78,6 +78,11 @@ struct OuterCost<'a> {
     /// a penalty instead of its SQP, and Gauss–Newton stops after
     /// [`SCREEN_GN_STEPS`] steps. The local runs and the answer are exact.
     screening: Cell<bool>,
+    /// The lowest exact χ² evaluated inside the box, with its inner
+    /// solution: the inner block is warm-started, so where it has more than
+    /// one local minimum a second solve at the same outer point can land in
+    /// another; the answer keeps the best pair found (`finish`).
+    best: RefCell<Option<(Vec<f64>, InnerSolution)>>,
 }
 
 /// Gauss–Newton steps of the inner block while the global scan ranks the grid.
@@ -479,6 +484,12 @@ impl OuterCost<'_> {
         } else {
             1e300
         };
+        if chi2 < 1e300 && excess == 0.0 && !self.screening.get() {
+            let mut best = self.best.borrow_mut();
+            if best.as_ref().is_none_or(|(_, b)| chi2 < b.chi2) {
+                *best = Some((u.to_vec(), sol));
+            }
+        }
         chi2 + (1.0 + chi2) * 1e6 * excess
     }
 }
@@ -567,6 +578,7 @@ impl<'a> OuterCost<'a> {
             nonlinear: problem.has_nonlinear_inner(),
             cone: problem.inner_cone(),
             last: RefCell::new(None),
+            best: RefCell::new(None),
             evaluations: Cell::new(0),
             qp_solves: Cell::new(0),
             screening: Cell::new(false),
@@ -1093,8 +1105,18 @@ fn polish(
 /// The outcome at unit coordinates `u`.
 fn finish(cost: &OuterCost, u: Vec<f64>, converged: bool, mut counters: Counters) -> Search {
     let problem = cost.problem;
-    let u = clamp_unit(&u);
-    let inner = cost.inner_at(&u);
+    let mut u = clamp_unit(&u);
+    let mut inner = cost.inner_at(&u);
+    // A solve at the same outer point from another warm start can end in a
+    // worse inner minimum (found in Monte Carlo refits of `evidence-edr`:
+    // χ² 8.1 in the local search, 3306 when solved again for the answer):
+    // keep the best admissible pair the search evaluated.
+    if let Some((bu, b)) = cost.best.borrow().as_ref()
+        && (!inner.ok || !inner.chi2.is_finite() || b.chi2 < inner.chi2 - 1e-9 * (1.0 + b.chi2))
+    {
+        u = bu.clone();
+        inner = b.clone();
+    }
     let (outer, _) = cost.to_outer(&u);
     let outer_active = problem
         .outer

@@ -1,4 +1,4 @@
-//! Human tables: m/s beside km/h, degrees, kN·s; with [`System::Us`]
+//! Human tables: m/s beside km/h, degrees, kN·s; with [`System::Us`](crate::units::System::Us)
 //! (`--units us`) mph, ft, lb, lbf·s and ft·lbf beside them.
 
 use std::fmt::Write;
