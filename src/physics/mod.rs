@@ -11,6 +11,7 @@ pub mod planar;
 pub mod restitution;
 pub mod rigid3d;
 pub mod runout;
+pub mod trajectory;
 pub mod vehicle;
 
 pub use frame::CollisionFrame;
