@@ -79,9 +79,7 @@ impl<'a, D: Scalar> Model<'a, D> {
         let u = c * vx + s * vy;
         let vb = -s * vx + c * vy;
         // (T7): contact point velocity v_i = v_B + ω × r_i, and the friction
-        // coefficient where the wheel is (real parts: the zone test is not
-        // differentiable, docs/trajectory.md, "Road").
-        let (x0, y0, cr, sr) = (y[0].re(), y[1].re(), c.re(), s.re());
+        // coefficient where the wheel is, X_i = X + R(ψ) r_i (T15).
         let mut cv = [[D::from(0.0); 2]; WHEELS];
         let mut mu = [D::from(0.0); WHEELS];
         for i in 0..WHEELS {
@@ -89,7 +87,7 @@ impl<'a, D: Scalar> Model<'a, D> {
             cv[i] = [u - w * ry, vb + w * rx];
             mu[i] = self
                 .surface
-                .mu_at([x0 + cr * rx - sr * ry, y0 + sr * rx + cr * ry]);
+                .mu_at([y[0] + c * rx - s * ry, y[1] + s * rx + c * ry]);
         }
         let forces = |fz: &[D; WHEELS]| -> [TyreForce<D>; WHEELS] {
             std::array::from_fn(|i| {
