@@ -155,7 +155,7 @@ fn locked_pure_spin_decays_linearly() {
         );
         assert!((r.time - time).abs() < 1e-6, "{} {time}", r.time);
         // Coulomb: ω₀ = 3: Δψ = 9/12.72167 = 0.707453 rad, t = 0.471636 s;
-        // the regularisation adds 0.6 mrad and 3.6 ms, within 1 mrad and 5 ms.
+        // the regularisation adds 0.34 mrad and 2.1 ms, within 1 mrad and 5 ms.
         let coulomb = w0 * w0 / (2.0 * alpha);
         assert!(
             (r.rest.heading - coulomb).abs() < 1e-3,
