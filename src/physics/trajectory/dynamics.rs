@@ -1,6 +1,8 @@
 //! The equations of motion (`docs/trajectory.md`, "Equations of motion",
 //! (T5)–(T9)): normal loads, tyre forces, and the derivative of the state.
 
+use std::cell::Cell;
+
 use super::Scalar;
 use super::surface::Surface;
 use super::tyre::{self, Smoothing, TyreForce};
@@ -12,9 +14,11 @@ use crate::physics::runout::G;
 /// the friction, rolling-resistance and grade work (J).
 pub(crate) const N: usize = 9;
 
-/// Fixed-point passes of the load transfer (T5): the loads depend on the
-/// tyre forces, which depend on the loads.
-const TRANSFER_PASSES: usize = 3;
+/// The load transfer (T5) is a fixed point (the loads depend on the tyre
+/// forces, which depend on the loads): passes until no load changes by more
+/// than this share of the weight, at most [`TRANSFER_MAX_PASSES`].
+const TRANSFER_TOLERANCE: f64 = 1e-10;
+const TRANSFER_MAX_PASSES: usize = 40;
 
 /// The vehicle on its road: everything the derivative needs but the state.
 pub(crate) struct Model<'a, D> {
@@ -26,6 +30,9 @@ pub(crate) struct Model<'a, D> {
     /// Gravity's component normal to the road plane, `g cos α` (m/s²), (T6).
     g_normal: f64,
     r: [[f64; 2]; WHEELS],
+    /// The converged loads of the last evaluation, where the next fixed
+    /// point (T5) starts: the loads change little from one stage to the next.
+    warm: Cell<Option<[D; WHEELS]>>,
 }
 
 impl<'a, D: Scalar> Model<'a, D> {
@@ -42,6 +49,7 @@ impl<'a, D: Scalar> Model<'a, D> {
             g_plane: [-G * gx * k, -G * gy * k],
             g_normal: G * k,
             r: vehicle.wheel_positions(),
+            warm: Cell::new(None),
         }
     }
 
@@ -110,12 +118,26 @@ impl<'a, D: Scalar> Model<'a, D> {
             }
             t
         };
-        let mut f = forces(&self.static_loads());
+        let mut fz = match (v.cg_height(), self.warm.get()) {
+            (Some(_), Some(warm)) => warm,
+            _ => self.static_loads(),
+        };
+        let mut f = forces(&fz);
         if let Some(h) = v.cg_height() {
-            for _ in 0..TRANSFER_PASSES {
+            let tol = TRANSFER_TOLERANCE * v.mass() * self.g_normal;
+            for _ in 0..TRANSFER_MAX_PASSES {
                 let [fx, fy] = total(&f);
-                f = forces(&self.transfer_loads(fx / v.mass(), fy / v.mass(), h));
+                let next = self.transfer_loads(fx / v.mass(), fy / v.mass(), h);
+                let change = (0..WHEELS)
+                    .map(|i| (next[i].re() - fz[i].re()).abs())
+                    .fold(0.0, f64::max);
+                fz = next;
+                f = forces(&fz);
+                if change <= tol {
+                    break;
+                }
             }
+            self.warm.set(Some(fz));
         }
         // (T8): resultant and yaw moment M = Σ (r_x F_y − r_y F_x).
         let [fx, fy] = total(&f);
