@@ -591,6 +591,18 @@ fn bad_input_is_an_error_not_a_panic() {
         assert!(simulate(&car(), &w, &surface, &s, &o).is_err());
     }
     assert!(Surface::new(f64::NAN).is_err());
+    // Absurd but finite input: an error, not a panic nor a NaN rest pose.
+    let r = simulate(
+        &car(),
+        &w,
+        &surface,
+        &state(1e200, 0.0, 1e200),
+        &Options::default(),
+    );
+    assert_eq!(
+        r.err(),
+        Some(TrajectoryError::NotFinite("initial speed squared"))
+    );
     assert!(TrajectoryVehicle::new(-1.0, IZ, 1.2, 1.5, 1.5).is_err());
     // Below the stop speed at separation: at rest there, at once.
     let r = simulate(

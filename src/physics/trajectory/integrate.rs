@@ -212,6 +212,10 @@ pub fn simulate<D: Scalar>(
             },
         }
     };
+    if !stop.q2(&y).re().is_finite() {
+        // |V|² or (ω L/2)² overflows: no force law is meaningful there.
+        return Err(TrajectoryError::NotFinite("initial speed squared"));
+    }
     if stop.g(&y).re() <= 0.0 {
         // (T12): already below the stop speed at separation: at rest there.
         return Ok(finish(&y, zero, true, path));
@@ -262,6 +266,9 @@ pub fn simulate<D: Scalar>(
                 rest[k] = ys[k] + f[k] * tail * 0.5;
             }
             return Ok(finish(&rest, theta_d * h + t + tail, true, path));
+        }
+        if y1.iter().any(|v| !v.re().is_finite()) {
+            return Err(TrajectoryError::Diverged(t1));
         }
         y = y1;
         t = t1;

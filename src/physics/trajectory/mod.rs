@@ -5,7 +5,7 @@
 //!
 //! The model, its equations and sources, and the decisions taken (lateral
 //! force law, static loads or load transfer, wheels rolling backwards, stop
-//! criterion, heading wrap) are in `docs/trajectory.md`; numbers (T1)–(T14)
+//! criterion, heading wrap) are in `docs/trajectory.md`; numbers (T1)–(T15)
 //! below refer to it. Frames and signs are those of `docs/conventions.md`:
 //! ground frame `X`, `Y` in the road plane, body frame ISO 8855 (`x` forward,
 //! `y` left, `z` up), heading counter-clockwise from `+X`.
@@ -22,7 +22,7 @@ mod vehicle;
 mod wheel;
 
 pub use integrate::{Options, PathSample, PlanarState, Pose, Trajectory, Work, simulate};
-pub use surface::{FrictionZone, Surface};
+pub use surface::{DEFAULT_ZONE_BLEND, FrictionZone, Surface};
 pub use vehicle::TrajectoryVehicle;
 pub use wheel::{WheelMode, WheelSchedule, WheelState};
 
@@ -72,6 +72,10 @@ pub enum TrajectoryError {
     /// The options ask for more steps than the integrator allows.
     #[error("max_time / step = {0:.0} steps exceeds the limit of 10⁷")]
     TooManySteps(f64),
+    /// The state left the finite numbers during the integration (inputs far
+    /// outside a vehicle's range, e.g. a speed of 10²⁰⁰ m/s).
+    #[error("the motion diverged at t = {0} s (a state became NaN or infinite)")]
+    Diverged(f64),
 }
 
 /// `Ok(v)` if `v` is finite, else [`TrajectoryError::NotFinite`].
