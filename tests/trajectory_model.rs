@@ -615,3 +615,46 @@ fn bad_input_is_an_error_not_a_panic() {
     .unwrap();
     assert!(r.stopped && r.time == 0.0 && r.rest.x == 0.0);
 }
+
+fn mode(k: u8, share: f64) -> WheelMode {
+    match k % 3 {
+        0 => WheelMode::Rolling,
+        1 => WheelMode::Braked { share },
+        _ => WheelMode::Locked,
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(13),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    })]
+    /// Any separation state and wheel states, with load transfer, on a
+    /// grade: the motion ends (or runs to max_time) without error, and
+    /// ½ m |V₀|² + ½ I ω₀² + W_grade = W_friction + W_rolling (T9) to 10⁻⁵
+    /// of the initial energy at rest; the friction and rolling work are ≥ 0.
+    #[test]
+    fn energy_balance_holds_for_any_start(
+        vx in -25.0..25.0f64, vy in -10.0..10.0f64, w in -4.0..4.0f64,
+        heading in -3.0..3.0f64, modes in proptest::array::uniform4(0u8..3),
+        share in 0.0..1.0f64, steer in -0.5..0.5f64, grade in -0.08..0.08f64,
+    ) {
+        let car = car().with_cg_height(0.55).unwrap();
+        let wheels: [WheelSchedule; 4] = std::array::from_fn(|i| {
+            let d = if i < 2 { steer } else { 0.0 };
+            WheelSchedule::constant(WheelState::new(mode(modes[i], share), d).unwrap())
+        });
+        let surface = Surface::new(MU).unwrap().with_grade([grade, 0.5 * grade]).unwrap();
+        let s = PlanarState { x: 0.0, y: 0.0, heading, vx, vy, yaw_rate: w };
+        let r = simulate(&car, &wheels, &surface, &s, &Options::default()).unwrap();
+        let ke = 0.5 * M * (vx * vx + vy * vy) + 0.5 * IZ * w * w;
+        proptest::prop_assert!(r.work.friction >= -1e-9 && r.work.rolling >= -1e-9);
+        proptest::prop_assert!(r.rest.x.is_finite() && r.rest.heading.is_finite());
+        if r.stopped {
+            let balance = ke + r.work.grade - r.work.friction - r.work.rolling;
+            proptest::prop_assert!(balance.abs() < 1e-5 * ke.max(1.0), "{balance} of {ke}");
+        }
+    }
+}
