@@ -658,3 +658,52 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn dual_jacobian_of_the_rest_pose_matches_central_differences() {
+    // The later fit needs ∂(rest x, y, ψ, time)/∂(x₀, y₀, ψ₀, v_x, v_y, ω):
+    // every column from one Dual64 run, against a central difference of the
+    // f64 runs (h = 10⁻⁵ on each component), on the mixed, load-transfer case.
+    let car = car().with_cg_height(0.55).unwrap();
+    let surface = Surface::new(MU).unwrap();
+    let dual_surface = Surface::new(Dual64::from(MU)).unwrap();
+    let o = Options::default();
+    let s = PlanarState {
+        x: 3.0,
+        y: -2.0,
+        heading: 0.7,
+        vx: 12.0,
+        vy: 6.0,
+        yaw_rate: -1.8,
+    };
+    let bump = |k: usize, h: f64| {
+        let mut v = [s.x, s.y, s.heading, s.vx, s.vy, s.yaw_rate];
+        v[k] += h;
+        PlanarState {
+            x: v[0],
+            y: v[1],
+            heading: v[2],
+            vx: v[3],
+            vy: v[4],
+            yaw_rate: v[5],
+        }
+    };
+    let out = |r: &precrash::physics::trajectory::Trajectory| {
+        [r.rest.x, r.rest.y, r.rest.heading, r.time]
+    };
+    let h = 1e-5;
+    for k in 0..6 {
+        let d = simulate(&car, &mixed(), &dual_surface, &dual_state(&s, k), &o).unwrap();
+        let dual = [d.rest.x.eps, d.rest.y.eps, d.rest.heading.eps, d.time.eps];
+        let p = out(&simulate(&car, &mixed(), &surface, &bump(k, h), &o).unwrap());
+        let m = out(&simulate(&car, &mixed(), &surface, &bump(k, -h), &o).unwrap());
+        for j in 0..4 {
+            let fd = (p[j] - m[j]) / (2.0 * h);
+            assert!(
+                (dual[j] - fd).abs() < 1e-4 * fd.abs().max(1e-2),
+                "∂out{j}/∂in{k}: {} vs {fd}",
+                dual[j]
+            );
+        }
+    }
+}
