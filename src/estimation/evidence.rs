@@ -146,11 +146,13 @@ impl InnerMaps {
             for a in 0..3 {
                 let (u, v) = (m.pre[a].at(q), m.post[a].at(q));
                 e += 0.5 * m.mass * (u * u - v * v);
-                g += &m.pre[a].g * (m.mass * u) - &m.post[a].g * (m.mass * v);
+                // In place (no temporaries): this runs in every SQP step.
+                g.axpy(m.mass * u, &m.pre[a].g, 1.0);
+                g.axpy(-m.mass * v, &m.post[a].g, 1.0);
                 let w = m.rates[a].at(q);
                 if w.is_finite() {
                     e -= 0.5 * m.inertia[a] * w * w;
-                    g -= &m.rates[a].g * (m.inertia[a] * w);
+                    g.axpy(-m.inertia[a] * w, &m.rates[a].g, 1.0);
                 }
             }
         }
