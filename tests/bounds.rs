@@ -177,7 +177,8 @@ velocity_sigma = 700.0
 /// Cases an independent fuzzer (tests/data/fuzz_estimator.py) found
 /// converged with a tight ± and the truth 6–22 σ away: a second minimum
 /// within Δχ² 3.84 that held the truth; the restitution pushed to its bound
-/// 1 (true e = 0); a speed on its own bound. None may leave as converged
+/// 1 (true e = 0); a speed on its own bound; restitution bounds that exclude
+/// the true e, with a speed 10 σ off. None may leave as converged
 /// unless the truth is within 4 σ of every reported speed.
 #[test]
 fn fuzzed_confident_misses_are_no_longer_converged() {
@@ -186,6 +187,12 @@ fn fuzzed_confident_misses_are_no_longer_converged() {
         ("restitution-pushed-to-1.toml", Status::BoundLimited),
         ("heading-off-at-e1.toml", Status::BoundLimited),
         ("speed-at-its-bound.toml", Status::BoundLimited),
+        // Restitution bounds that exclude the true e: χ² passes (p = 0.0013)
+        // but one residual of 4.18 σ among 17 does not (p = 5.0e-4).
+        (
+            "restitution-bounds-exclude-truth.toml",
+            Status::ModelRejected,
+        ),
     ] {
         let path = format!("tests/data/fuzz/{file}");
         let text = std::fs::read_to_string(&path).unwrap();
@@ -193,7 +200,13 @@ fn fuzzed_confident_misses_are_no_longer_converged() {
         let truth = case.truth.speeds.unwrap();
         let r = reconstruct(&case, &Settings::default()).unwrap();
         assert_eq!(r.status, expected, "{file}: {}", r.status_detail);
-        for (v, t) in r.vehicles.iter().zip(truth) {
+        // A rejected model's ± is shown for orientation only (exit 1).
+        for (v, t) in r
+            .vehicles
+            .iter()
+            .zip(truth)
+            .filter(|_| expected != Status::ModelRejected)
+        {
             if let Some(s) = v.speed.sigma {
                 assert!(
                     (v.speed.value - t).abs() <= 4.0 * s,

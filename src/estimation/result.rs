@@ -1116,6 +1116,25 @@ pub fn assemble(
                     w.normalized
                 ),
             )
+        } else if let Some(q) = stats::largest_residual_p_value(w.normalized, residuals.len())
+            .filter(|q| *q < settings.reject_p_value)
+        {
+            // χ² spreads one large deviation over all its degrees of
+            // freedom; the largest residual is tested on its own, at the
+            // same level (found by fuzzing: restitution bounds excluding the
+            // truth, χ² 30.6 on 11 (p = 0.0013) with an EDR Δv at 4.2 σ and
+            // a speed 10 σ off, reported converged).
+            (
+                Status::ModelRejected,
+                format!(
+                    "χ² = {} on {on} (p = {p:.3}), but the largest residual, {} ({:+.2} σ), is too large for noise among {} measurements (p = {q:.2e} < {}, Šidák-corrected)",
+                    units::chi2(chi2),
+                    w.measurement,
+                    w.normalized,
+                    residuals.len(),
+                    settings.reject_p_value
+                ),
+            )
         } else {
             (
                 Status::Converged,

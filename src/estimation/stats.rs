@@ -27,6 +27,21 @@ pub fn chi2_p_value(chi2: f64, dof: usize) -> Option<f64> {
     p.is_finite().then(|| p.clamp(0.0, 1.0))
 }
 
+/// `P(max |z_k| ≥ z)` for `n` independent standard normal residuals: the
+/// Šidák-corrected two-sided tail `1 − (1 − erfc(z/√2))ⁿ` (Šidák, JASA 62,
+/// 1967), computed as `−expm1(n · ln(1 − p₁))` so that small tails keep their
+/// digits. `None` for `n == 0` or a `z` that is not finite. Post-fit
+/// residuals have variance below 1 (their leverage), so the test is
+/// conservative.
+pub fn largest_residual_p_value(z: f64, n: usize) -> Option<f64> {
+    if n == 0 || !z.is_finite() {
+        return None;
+    }
+    let p1 = statrs::function::erf::erfc(z.abs() / std::f64::consts::SQRT_2);
+    let p = -((n as f64) * (-p1).ln_1p()).exp_m1();
+    p.is_finite().then(|| p.clamp(0.0, 1.0))
+}
+
 /// The χ² value `x` with upper tail `P(χ²_dof > x) = p`. `None` for
 /// `dof == 0` and for `p` outside (0, 1] or NaN (`statrs`' `inverse_cdf`
 /// panics outside [0, 1]; p = 0 has no finite quantile); p = 1 gives 0.
@@ -42,6 +57,23 @@ pub fn chi2_upper_quantile(p: f64, dof: usize) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two-sided normal tails from tables: z = 1.959964 → 0.05, z = 4 →
+    /// 6.334248e-5; for 17 residuals at z = 4, 1 − (1 − 6.334248e-5)¹⁷ =
+    /// 1.076303e-3 by hand (binomial expansion: 17 p − 136 p² + …).
+    #[test]
+    fn largest_residual_tails_by_hand() {
+        let p = largest_residual_p_value(1.959_964, 1).unwrap();
+        assert!((p - 0.05).abs() < 1e-7, "{p}");
+        let p = largest_residual_p_value(-4.0, 1).unwrap();
+        assert!((p - 6.334_248e-5).abs() < 1e-10, "{p}");
+        let p = largest_residual_p_value(4.0, 17).unwrap();
+        let p1 = 6.334_248e-5_f64;
+        let by_hand = 17.0 * p1 - 136.0 * p1 * p1 + 680.0 * p1.powi(3);
+        assert!((p - by_hand).abs() < 1e-9, "{p} vs {by_hand}");
+        assert!(largest_residual_p_value(f64::NAN, 3).is_none());
+        assert!(largest_residual_p_value(2.0, 0).is_none());
+    }
 
     /// (χ², k, upper-tail p): critical values from standard χ² tables
     /// (e.g. NIST/SEMATECH e-Handbook §1.3.6.7.4).
