@@ -178,14 +178,9 @@ fn planar_law(
             ));
         }
         None => {
-            let key = if bodies.iter().any(|b| b.fixed) {
-                "vehicles.kind"
-            } else {
-                "vehicles.contact"
-            };
             return Err(case.error(
-                key,
-                "forward with model \"planar\" needs both contact points and two vehicles (a fixed partner is not simulated by the planar law yet; use rigid3d)",
+                "vehicles.contact",
+                "forward with model \"planar\" needs the contact point of every vehicle (a fixed object needs none)",
             ));
         }
     };

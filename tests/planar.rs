@@ -12,11 +12,7 @@ use proptest::test_runner::RngSeed;
 use serde_json::Value;
 
 fn body(mass: f64, yaw_inertia: f64, rn: f64, rt: f64) -> PlanarBody {
-    PlanarBody {
-        mass,
-        yaw_inertia,
-        contact: Vector2::new(rn, rt),
-    }
+    PlanarBody::vehicle(mass, yaw_inertia, Vector2::new(rn, rt))
 }
 
 fn state(vn: f64, vt: f64, yaw_rate: f64) -> PlanarState {

@@ -370,3 +370,133 @@ fn impulse_ratio_of_critical_is_planar_only_and_within_zero_one() {
     let e = precrash::forward::collision(&c).unwrap_err().to_string();
     assert!(e.contains("impact.restitution"), "{e}");
 }
+
+/// A planar car-into-pole forward case: the 1400 kg car's right front corner
+/// at `contact` strikes a fixed object; n at `normal_deg`; Brach's law with
+/// `e` and μ/μ₀ = `f`.
+fn pole_case(e: f64, f: f64, normal_deg: f64, contact: [f64; 2]) -> case::Case {
+    let text = format!(
+        r#"name = "pole"
+model = "planar"
+[impact]
+normal = {normal_deg}
+restitution = {e}
+impulse_ratio_of_critical = {f}
+[[vehicles]]
+label = "Car"
+mass = 1400.0
+inertia = [500.0, 2200.0, 2400.0]
+speed = 15.0
+heading = 0.0
+contact = [{}, {}, 0.0]
+[[vehicles]]
+label = "Pole"
+kind = "fixed"
+"#,
+        contact[0], contact[1]
+    );
+    parse(&text).unwrap()
+}
+
+#[test]
+fn a_central_planar_impact_on_a_fixed_object_rebounds_at_e() {
+    // Contact on the car's axis, n along its motion: K = diag(1/m, 1/m + r²/I),
+    // K_nt = 0, so S_n = (1 + e) m v, S_t = 0 and v' = −e v (hand calculation).
+    for e in [0.0, 0.15, 0.5] {
+        let c = pole_case(e, 1.0, 0.0, [2.1, 0.0]);
+        let (col, _) = precrash::forward::collision(&c).unwrap();
+        let s = col.impulse.ntb;
+        assert!(
+            (s.x - (1.0 + e) * 1400.0 * 15.0).abs() < 1e-9 * s.x,
+            "{e}: {s:?}"
+        );
+        assert!(s.y.abs() < 1e-9 && s.z == 0.0, "{s:?}");
+        let after = col.after();
+        assert!((after[0].velocity.x + e * 15.0).abs() < 1e-12 * 15.0, "{e}");
+        assert!(after[0].angular_velocity.unwrap().norm() < 1e-12);
+        // The fixed object neither moves nor takes kinetic energy.
+        assert_eq!(after[1].velocity.norm(), 0.0);
+        let lost = 0.5 * 1400.0 * 15.0_f64.powi(2) * (1.0 - e * e);
+        assert!((col.energy_dissipated().unwrap() - lost).abs() < 1e-9 * lost);
+    }
+}
+
+#[test]
+fn a_sticking_planar_impact_on_a_fixed_object_stops_the_slip_and_keeps_h_about_c() {
+    for (e, normal) in [(0.0, 10.0), (0.1, 25.0), (0.3, -15.0)] {
+        let c = pole_case(e, 1.0, normal, [2.1, 0.4]);
+        let (col, _) = precrash::forward::collision(&c).unwrap();
+        let after = col.after();
+        let (b, a) = (&col.before[0], &after[0]);
+        let u = |m: &precrash::physics::Motion| col.bodies[0].contact_velocity(m).unwrap();
+        let (ub, ua) = (u(b), u(a));
+        // The pole is at rest, so w = −u: its t component ends at zero, its n
+        // component at −e w_n.
+        assert!(ub.dot(&col.frame.t()).abs() > 0.5, "a slip to stop: {ub:?}");
+        assert!(
+            ua.dot(&col.frame.t()).abs() < 1e-9 * ub.norm(),
+            "{e}: {ua:?}"
+        );
+        assert!((ua.dot(&col.frame.n()) + e * ub.dot(&col.frame.n())).abs() < 1e-9 * ub.norm());
+        // Angular momentum about the ground point at C is conserved (the
+        // impulse acts there): H = I ω + m ((G − C) × v)_z.
+        let r = precrash::physics::frame::to_ground(b.heading, &col.bodies[0].contact.unwrap());
+        let h = |m: &precrash::physics::Motion| {
+            2400.0 * m.angular_velocity.unwrap().z + 1400.0 * (-r).cross(&m.velocity).z
+        };
+        assert!(
+            (h(a) - h(b)).abs() < 1e-9 * h(b).abs().max(1.0),
+            "{} {}",
+            h(a),
+            h(b)
+        );
+        assert!(col.energy_dissipated().unwrap() > 0.0);
+    }
+}
+
+#[test]
+fn planar_pole_round_trips_recover_the_truth_and_cover_it_with_noise() {
+    let (e, f) = (0.1, 0.8);
+    let c = pole_case(e, f, 10.0, [2.1, 0.4]);
+    let (col, _) = precrash::forward::collision(&c).unwrap();
+    let run = |noise: f64, seed: u64| {
+        let opts = case::synthetic::SyntheticOptions {
+            noise,
+            sigma: if noise > 0.0 { noise } else { 0.05 },
+            impulse_sigma: None,
+            speed_bounds: (0.0, 60.0),
+            free_headings: vec![],
+            heading_window_deg: 90.0,
+            seed,
+        };
+        let mut raw = case::synthetic::synthetic_case(&c, &col, &opts);
+        // The restitution given as data (a pole test's value), μ/μ₀ free.
+        raw.impact.as_mut().unwrap().restitution = Some(toml::Value::Float(e));
+        let case = parse(&toml::to_string(&raw).unwrap()).unwrap();
+        precrash::estimation::reconstruct(&case, &precrash::estimation::Settings::default())
+            .unwrap()
+    };
+    let r = run(0.0, 0);
+    assert!(r.status.trustworthy(), "{}", r.status_detail);
+    assert!(
+        (r.vehicles[0].speed.value - 15.0).abs() < 1e-6,
+        "{:?}",
+        r.vehicles[0].speed
+    );
+    let k = r
+        .planar
+        .expect("Brach's coefficients against a fixed object");
+    assert!(
+        (k.restitution - e).abs() < 1e-6 && (k.ratio_of_critical.unwrap() - f).abs() < 1e-6,
+        "{k:?}"
+    );
+    let n = 20;
+    let mut covered = 0;
+    for seed in 0..n {
+        let r = run(0.05, 300 + seed);
+        let ci = r.vehicles[0].speed.ci95().expect("an interval");
+        covered += usize::from(ci.lo <= 15.0 && 15.0 <= ci.hi);
+    }
+    eprintln!("covered {covered} of {n}");
+    assert!(covered >= 17, "{covered} of {n}");
+}

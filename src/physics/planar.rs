@@ -69,12 +69,55 @@ pub enum PlanarError {
 /// One vehicle's plan-view mass properties and the impact centre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanarBody {
-    /// Mass m_i (kg).
+    /// Mass m_i (kg); unused for a fixed object.
     pub mass: f64,
-    /// Yaw moment of inertia I_i = m_i k_i² about the CG (kg·m²).
+    /// Yaw moment of inertia I_i = m_i k_i² about the CG (kg·m²); unused for
+    /// a fixed object.
     pub yaw_inertia: f64,
-    /// Impact centre C relative to the CG, components `(r_n, r_t)` on `(n, t)` (m).
+    /// Impact centre C relative to the CG, components `(r_n, r_t)` on `(n, t)`
+    /// (m); zero for a fixed object (its motion is zero at every point).
     pub contact: Vector2<f64>,
+    /// An immovable partner (`docs/conventions.md`, "Fixed objects"): the
+    /// limit m, I → ∞, taken in the formulas through [`Self::inverse_mass`]
+    /// and [`Self::inverse_yaw_inertia`], never as an infinite number.
+    pub fixed: bool,
+}
+
+impl PlanarBody {
+    /// A vehicle of mass `mass`, yaw inertia `yaw_inertia` and impact centre
+    /// `contact` = `(r_n, r_t)`.
+    pub fn vehicle(mass: f64, yaw_inertia: f64, contact: Vector2<f64>) -> Self {
+        Self {
+            mass,
+            yaw_inertia,
+            contact,
+            fixed: false,
+        }
+    }
+
+    /// A fixed object: no mass, inertia or impact-centre offset to give.
+    pub fn fixed() -> Self {
+        Self {
+            mass: 0.0,
+            yaw_inertia: 0.0,
+            contact: Vector2::zeros(),
+            fixed: true,
+        }
+    }
+
+    /// `1/m` (1/kg); 0 for a fixed object.
+    pub fn inverse_mass(&self) -> f64 {
+        if self.fixed { 0.0 } else { 1.0 / self.mass }
+    }
+
+    /// `1/I` (1/(kg·m²)); 0 for a fixed object.
+    pub fn inverse_yaw_inertia(&self) -> f64 {
+        if self.fixed {
+            0.0
+        } else {
+            1.0 / self.yaw_inertia
+        }
+    }
 }
 
 /// One vehicle's plan-view motion.
@@ -187,16 +230,24 @@ impl PlanarImpact {
     pub fn new(bodies: [PlanarBody; 2], before: [PlanarState; 2]) -> Result<Self, PlanarError> {
         for i in 0..2 {
             let (b, s) = (&bodies[i], &before[i]);
-            let ok = b.mass.is_finite()
-                && b.mass > 0.0
-                && b.yaw_inertia.is_finite()
-                && b.yaw_inertia > 0.0
-                && finite2(&b.contact)
-                && finite2(&s.velocity)
-                && s.yaw_rate.is_finite();
+            let ok = if b.fixed {
+                // At rest at every point: nothing else to check.
+                s.velocity == Vector2::zeros() && s.yaw_rate == 0.0
+            } else {
+                b.mass.is_finite()
+                    && b.mass > 0.0
+                    && b.yaw_inertia.is_finite()
+                    && b.yaw_inertia > 0.0
+                    && finite2(&b.contact)
+                    && finite2(&s.velocity)
+                    && s.yaw_rate.is_finite()
+            };
             if !ok {
                 return Err(PlanarError::InvalidBody(i));
             }
+        }
+        if bodies[0].fixed && bodies[1].fixed {
+            return Err(PlanarError::InvalidBody(1));
         }
         Ok(Self { bodies, before })
     }
@@ -207,30 +258,27 @@ impl PlanarImpact {
     /// `(n, t)`, yaw rate `ω_z` (level vehicles, `docs/conventions.md`).
     /// Roll and pitch rates are left out of the plan view (they are zero before
     /// the impact, `docs/conventions.md`). `None` where a contact point or an
-    /// angular velocity is unknown, and for a fixed object (its contact point
-    /// is not given; the planar limit m, I → ∞ is not implemented here yet).
+    /// angular velocity is unknown. A fixed object becomes
+    /// [`PlanarBody::fixed`] at rest.
     pub fn from_rigid(
         bodies: &[RigidBody; 2],
         before: &[Motion; 2],
         frame: &CollisionFrame,
     ) -> Option<Result<Self, PlanarError>> {
-        let mut pb = [PlanarBody {
-            mass: 0.0,
-            yaw_inertia: 0.0,
-            contact: Vector2::zeros(),
-        }; 2];
+        let mut pb = [PlanarBody::fixed(); 2];
         let mut ps = [PlanarState {
             velocity: Vector2::zeros(),
             yaw_rate: 0.0,
         }; 2];
         for i in 0..2 {
+            if bodies[i].fixed {
+                pb[i] = PlanarBody::fixed();
+                continue;
+            }
             let r = frame.to_ntb(&frame::to_ground(before[i].heading, &bodies[i].contact?));
             let v = frame.to_ntb(&before[i].velocity);
-            pb[i] = PlanarBody {
-                mass: bodies[i].mass,
-                yaw_inertia: bodies[i].inertia.z,
-                contact: Vector2::new(r.x, r.y),
-            };
+            pb[i] =
+                PlanarBody::vehicle(bodies[i].mass, bodies[i].inertia.z, Vector2::new(r.x, r.y));
             ps[i] = PlanarState {
                 velocity: Vector2::new(v.x, v.y),
                 yaw_rate: before[i].angular_velocity?.z,
@@ -283,16 +331,17 @@ impl PlanarImpact {
 
     /// The plan-view compliance K (P4): `w' = w + K S` (P5), symmetric positive
     /// definite, `K = Σ_i [[1/m_i + r_it²/I_i, −r_in r_it/I_i],
-    /// [−r_in r_it/I_i, 1/m_i + r_in²/I_i]]`.
+    /// [−r_in r_it/I_i, 1/m_i + r_in²/I_i]]`; a fixed object's terms are
+    /// zero (the limit 1/m, 1/I → 0), so K is the vehicle's own.
     pub fn compliance(&self) -> Matrix2<f64> {
         self.bodies.iter().fold(Matrix2::zeros(), |k, b| {
             let (rn, rt) = (b.contact.x, b.contact.y);
-            let (m, i) = (b.mass, b.yaw_inertia);
+            let (im, ii) = (b.inverse_mass(), b.inverse_yaw_inertia());
             k + Matrix2::new(
-                1.0 / m + rt * rt / i,
-                -rn * rt / i,
-                -rn * rt / i,
-                1.0 / m + rn * rn / i,
+                im + rt * rt * ii,
+                -rn * rt * ii,
+                -rn * rt * ii,
+                im + rn * rn * ii,
             )
         })
     }
@@ -306,8 +355,8 @@ impl PlanarImpact {
             let si = impulse_sign(i);
             let moment = b.contact.x * s.y - b.contact.y * s.x;
             PlanarState {
-                velocity: self.before[i].velocity + s * (si / b.mass),
-                yaw_rate: self.before[i].yaw_rate + si * moment / b.yaw_inertia,
+                velocity: self.before[i].velocity + s * (si * b.inverse_mass()),
+                yaw_rate: self.before[i].yaw_rate + si * moment * b.inverse_yaw_inertia(),
             }
         })
     }
@@ -487,9 +536,11 @@ impl PlanarImpact {
         })
     }
 
-    /// Kinetic energy (translational + yaw) of both vehicles in the given states (J).
+    /// Kinetic energy (translational + yaw) of both vehicles in the given
+    /// states (J); a fixed object has none (it never moves).
     pub fn kinetic_energy(&self, states: &[PlanarState; 2]) -> f64 {
         (0..2)
+            .filter(|&i| !self.bodies[i].fixed)
             .map(|i| {
                 let (b, s) = (&self.bodies[i], &states[i]);
                 0.5 * b.mass * s.velocity.norm_squared()
@@ -535,16 +586,8 @@ mod tests {
     fn sample() -> PlanarImpact {
         PlanarImpact::new(
             [
-                PlanarBody {
-                    mass: 1500.0,
-                    yaw_inertia: 2500.0,
-                    contact: Vector2::new(1.2, 0.6),
-                },
-                PlanarBody {
-                    mass: 1200.0,
-                    yaw_inertia: 1800.0,
-                    contact: Vector2::new(-0.4, -0.9),
-                },
+                PlanarBody::vehicle(1500.0, 2500.0, Vector2::new(1.2, 0.6)),
+                PlanarBody::vehicle(1200.0, 1800.0, Vector2::new(-0.4, -0.9)),
             ],
             [
                 PlanarState {
