@@ -162,7 +162,12 @@ fn sticking_at_100_percent_of_critical_ends_with_no_slip() {
         let o = p.forward_of_critical(e, 1.0).unwrap();
         let w1 = p.relative_velocity(&o.after);
         assert!(w1.y.abs() <= 1e-12 * w.norm(), "e = {e}: w_t' = {}", w1.y);
-        assert_relative_eq!(w1.x, -e * w.x, max_relative = 1e-12);
+        // Round-off relative to the approach speed (at e = 0 the target is 0).
+        assert!(
+            (w1.x + e * w.x).abs() <= 1e-12 * w.norm(),
+            "e = {e}: w_n' = {}",
+            w1.x
+        );
         assert_relative_eq!(
             p.coefficients(&o.impulse)
                 .unwrap()
