@@ -172,11 +172,7 @@ impl Outcome {
 /// The plan view of a body: its contact point at the CG's height (the
 /// planar model ignores the contact height, `docs/planar.md`).
 pub fn plan_view(b: &RigidBody) -> RigidBody {
-    let mut b = *b;
-    if let Some(c) = b.contact.as_mut() {
-        c.z = 0.0;
-    }
-    b
+    b.plan_view()
 }
 
 /// Brach's planar impulse–momentum equations (P3) for vehicle `i` under the

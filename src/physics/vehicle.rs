@@ -63,6 +63,16 @@ impl RigidBody {
         Matrix3::from_diagonal(&self.inertia.map(|i| 1.0 / i))
     }
 
+    /// The plan view of the body: its contact point at the CG's height (the
+    /// planar model ignores the contact height, `docs/planar.md`).
+    pub fn plan_view(&self) -> Self {
+        let mut b = *self;
+        if let Some(c) = b.contact.as_mut() {
+            c.z = 0.0;
+        }
+        b
+    }
+
     /// Whether the velocity of the contact point O is known for a motion
     /// with known angular velocity: the contact point is given, or the body
     /// is fixed (its every point is at rest).

@@ -957,6 +957,7 @@ pub fn parse_row(
             fitted: Vec::new(),
             truth,
             notes: Vec::new(),
+            planar: false,
         },
         group,
     ))

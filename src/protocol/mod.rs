@@ -186,6 +186,10 @@ pub struct Run {
     pub truth: Option<(f64, f64)>,
     /// Remarks for the reader (truth values used, …).
     pub notes: Vec<String>,
+    /// `model = "planar"` (Brach's planar impact mechanics, `docs/planar.md`):
+    /// the checks are those plan-view data can make (`docs/validate.md`,
+    /// "Planar protocols"); the bodies' contact heights are 0.
+    pub planar: bool,
 }
 
 impl Run {
@@ -281,6 +285,7 @@ pub fn from_case(case: &Case, simulator_restitution: Option<f64>) -> Result<Run,
             (Quantity::Bounded { min, max }, None) => heading_bounds[i] = (min, max),
         }
     }
+    let planar = case.model == crate::case::ModelKind::Planar;
     let mut vehicles = Vec::with_capacity(2);
     for (i, v) in case.vehicles.iter().enumerate() {
         if v.body.fixed {
@@ -334,7 +339,8 @@ pub fn from_case(case: &Case, simulator_restitution: Option<f64>) -> Result<Run,
         }
         vehicles.push(RunVehicle {
             label: v.label.clone(),
-            body: v.body,
+            // The plan view: the contact height enters no planar formula.
+            body: if planar { v.body.plan_view() } else { v.body },
             before: Motion::translating(speeds[i], headings[i].unwrap_or(0.0)),
             after: PostMeasurement {
                 frame: after.frame,
@@ -366,6 +372,7 @@ pub fn from_case(case: &Case, simulator_restitution: Option<f64>) -> Result<Run,
             (t.theta(), t.theta_b())
         }),
         notes,
+        planar,
     };
     match headings {
         [Some(_), Some(_)] => {}

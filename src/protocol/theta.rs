@@ -153,13 +153,24 @@ pub use grad::azimuth as grad_azimuth;
 ///
 /// A fixed object's point O is at rest (`docs/conventions.md`, "Fixed
 /// objects"): it needs no contact point and adds no variance, so the moving
-/// vehicle's contact point and angular velocities are enough.
+/// vehicle's contact point and angular velocities are enough. In a planar
+/// protocol (`Run::planar`) the yaw rates are enough: it is Brach's e at the
+/// impact centre (`docs/planar.md`, (P9)).
 pub fn restitution_at_contact(run: &Run) -> Option<Uncertain> {
     let bodies = run.bodies();
+    // Planar protocols: Brach's e at the impact centre from the plan view,
+    // the yaw rate alone (the contact heights are 0, `Run::planar`).
+    let rotation_known = |v: &super::RunVehicle| {
+        if run.planar {
+            v.after.angular_velocity[2].is_some()
+        } else {
+            v.after.has_full_rotation()
+        }
+    };
     if !run
         .vehicles
         .iter()
-        .all(|v| v.body.fixed || (v.body.contact.is_some() && v.after.has_full_rotation()))
+        .all(|v| v.body.fixed || (v.body.contact.is_some() && rotation_known(v)))
     {
         return None;
     }
@@ -216,13 +227,15 @@ pub fn energy_balance(run: &Run) -> EnergyBalance {
         before += t(&v.before);
         after += t(&v.motion_after());
         for k in 0..3 {
+            // A planar protocol's state is whole without the vertical
+            // velocity, roll and pitch: the model has none (`Run::planar`).
             match v.after.velocity[k] {
                 Some(m) => var += (v.body.mass * m.value * m.sigma).powi(2),
-                None => complete = false,
+                None => complete &= run.planar && k == 2,
             }
             match v.after.angular_velocity[k] {
                 Some(m) => var += (v.body.inertia[k] * m.value * m.sigma).powi(2),
-                None => complete = false,
+                None => complete &= run.planar && k < 2,
             }
         }
     }

@@ -458,6 +458,9 @@ pub fn validate(run: &Run, options: &Options) -> Report {
     ));
 
     restitution_checks(run, &fit, &mut checks);
+    if run.planar {
+        checks.push(critical_ratio_check(run, &fit));
+    }
     hypothesis_checks(run, &fit, &mut checks);
     Report {
         run: run.clone(),
@@ -610,6 +613,16 @@ fn fixed_object_checks(
     ];
     for (c, axis) in ["X", "Y", "Z"].iter().enumerate() {
         let name = format!("{base} {axis}");
+        if run.planar && c < 2 {
+            checks.push(Check::not_applicable(
+                name,
+                CheckKind::Physics,
+                Expected::Zero,
+                unit,
+                "planar model: plan-view motion has angular momentum about the vertical (Z) only",
+            ));
+            continue;
+        }
         if !h.determined[c] {
             checks.push(Check::not_checked(
                 name,
@@ -669,6 +682,16 @@ fn momentum_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
     let cov = cov_to_ntb(&est.frame, &(m1.cov() + m2.cov()));
     for (k, axis) in ["n", "t", "b"].iter().enumerate() {
         let name = format!("momentum {axis}");
+        if k == 2 && run.planar {
+            checks.push(Check::not_applicable(
+                name,
+                CheckKind::Physics,
+                Expected::Zero,
+                "1",
+                PLANAR_NO_VERTICAL,
+            ));
+            continue;
+        }
         if k == 2 && !both_vertical {
             checks.push(Check::not_checked(
                 name,
@@ -722,7 +745,7 @@ fn momentum_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
     // Impulse magnitude: the two vehicles, and the protocol's.
     let (a1, s1) = m1.magnitude(both_vertical);
     let (a2, s2) = m2.magnitude(both_vertical);
-    let plane = if both_vertical {
+    let plane = if both_vertical || run.planar {
         ""
     } else {
         " (horizontal parts: a vertical velocity is not measured)"
@@ -884,6 +907,13 @@ fn point_impulse_checks(
                 ),
             ));
         }
+        (None, _) if run.planar => checks.push(Check::not_applicable(
+            name,
+            CheckKind::Physics,
+            Expected::Zero,
+            "m",
+            "planar model: a plan-view impulse and the yaw change have no screw to test; the contact point and the outline checks test the yaw change against the moment arm",
+        )),
         (None, _) => checks.push(Check::not_checked(
             name,
             CheckKind::Physics,
@@ -944,10 +974,16 @@ fn point_impulse_checks(
 }
 
 fn restitution_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
-    let why = match run.fixed() {
-        None => "needs both contact points and all three angular velocities of both vehicles",
-        Some(_) => {
+    let why = match (run.fixed(), run.planar) {
+        (None, false) => {
+            "needs both contact points and all three angular velocities of both vehicles"
+        }
+        (Some(_), false) => {
             "needs the vehicle's contact point and all three of its angular velocities (the fixed object's point O is at rest)"
+        }
+        (None, true) => "needs both contact points and both yaw rates (planar model)",
+        (Some(_), true) => {
+            "needs the vehicle's contact point and its yaw rate (planar model; the fixed object's point is at rest)"
         }
     };
     let at = match run.fixed() {
@@ -958,6 +994,11 @@ fn restitution_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
             run.vehicles[k].label
         ),
     };
+    let plan = if run.planar {
+        " (plan view: Brach's e at the impact centre)"
+    } else {
+        ""
+    };
     match fit.restitution {
         Some(e) => checks.push(Check::judged(
             "restitution at O",
@@ -967,7 +1008,7 @@ fn restitution_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
             Expected::Within(0.0, 1.0),
             "1",
             format!(
-                "e = −w'/w = {:.3} ± {:.3} from the measured velocities at {at}",
+                "e = −w'/w = {:.3} ± {:.3} from the measured velocities at {at}{plan}",
                 e.value,
                 e.sigma.unwrap_or(0.0)
             ),
@@ -1137,6 +1178,16 @@ fn hypothesis_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
     ));
     // (13), second part: S_b = θ S_t2 = S_n2, as (S_b − S_n2)/|S⁽²⁾|.
     let name = "ntb-ratio (13) S_b = θ S_t2";
+    if run.planar {
+        checks.push(Check::not_applicable(
+            name,
+            hyp,
+            Expected::Zero,
+            "1",
+            PLANAR_NO_VERTICAL,
+        ));
+        return;
+    }
     if !v2_vertical {
         checks.push(Check::not_checked(
             name,
@@ -1175,4 +1226,81 @@ fn hypothesis_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
             implied(fit.theta_b)
         ),
     ));
+}
+
+/// Why a vertical check does not exist for a planar protocol.
+const PLANAR_NO_VERTICAL: &str =
+    "planar model: plan-view impulse and motion, no vertical component to balance";
+
+/// Planar protocols (`docs/validate.md`, "Planar protocols"): Brach's impulse
+/// ratio as a fraction of its critical value, `μ/μ₀` of the impulse Ŝ from the
+/// momentum changes at the restitution Ŝ implies (`docs/planar.md`, (P8),
+/// (P9)), expected within [0, 1]: friction that opposes the slip at the
+/// impact centre and does not reverse it. The pre-impact state is exact, so
+/// μ/μ₀ is a function of (Ŝ_n, Ŝ_t) alone; its σ is the delta method on the
+/// 2 × 2 covariance of Ŝ, the gradient by central differences (step 10⁻⁶ |Ŝ|;
+/// μ/μ₀ is smooth where μ₀ ≠ 0).
+fn critical_ratio_check(run: &Run, fit: &RunFit) -> Check {
+    use crate::physics::planar::PlanarImpact;
+    use nalgebra::{Matrix2, Vector2};
+    let name = "impulse ratio of critical (planar)";
+    let not_checked = |why: &str| {
+        Check::not_checked(
+            name,
+            CheckKind::Physics,
+            Expected::Within(0.0, 1.0),
+            "1",
+            why,
+        )
+    };
+    let before = [run.vehicles[0].before, run.vehicles[1].before];
+    let p = match PlanarImpact::from_rigid(&run.bodies(), &before, &run.frame()) {
+        Some(Ok(p)) => p,
+        Some(Err(e)) => return not_checked(&format!("the plan view has no impact law: {e}")),
+        None => return not_checked("needs the contact point of every vehicle"),
+    };
+    let est = &fit.impulse;
+    let s = Vector2::new(est.ntb.x, est.ntb.y);
+    let ratio = |s: &Vector2<f64>| {
+        p.coefficients(s)
+            .ok()
+            .and_then(|c| c.ratio_of_critical.map(|f| (f, c)))
+    };
+    let Some((f, c)) = ratio(&s) else {
+        return not_checked(
+            "μ₀ is undefined here (no slip at the impact centre to oppose, or sticking would need a pulling impulse)",
+        );
+    };
+    let h = 1e-6 * s.norm();
+    let mut g = Vector2::zeros();
+    for k in 0..2 {
+        let mut d = Vector2::zeros();
+        d[k] = h;
+        match (ratio(&(s + d)), ratio(&(s - d))) {
+            (Some((a, _)), Some((b, _))) => g[k] = (a - b) / (2.0 * h),
+            _ => return not_checked("μ/μ₀ is not smooth at this impulse (μ₀ changes sign)"),
+        }
+    }
+    let cov = Matrix2::new(
+        est.cov_ntb[(0, 0)],
+        est.cov_ntb[(0, 1)],
+        est.cov_ntb[(1, 0)],
+        est.cov_ntb[(1, 1)],
+    );
+    let sigma = g.dot(&(cov * g)).max(0.0).sqrt();
+    Check::judged(
+        name,
+        CheckKind::Physics,
+        f,
+        sigma,
+        Expected::Within(0.0, 1.0),
+        "1",
+        format!(
+            "μ = S_t/S_n = {:.4}, μ₀ = {:.4} at the e = {:.3} the impulse implies: μ/μ₀ = {:.3} ± {sigma:.3} (0: frictionless, 1: the slip at the impact centre ends at zero; beyond 1 the friction reverses the slip, below 0 it drives it)",
+            c.impulse_ratio,
+            c.critical_ratio.unwrap_or(f64::NAN),
+            c.restitution,
+            f
+        ),
+    )
 }
