@@ -500,3 +500,62 @@ fn planar_pole_round_trips_recover_the_truth_and_cover_it_with_noise() {
     eprintln!("covered {covered} of {n}");
     assert!(covered >= 17, "{covered} of {n}");
 }
+
+#[test]
+fn planar_round_trips_with_an_uncertain_crush_plane_and_impact_centre_cover_the_truth() {
+    // The crush plane's normal and the van's impact centre as uncertain
+    // inputs ({ value, sigma }, drawn off the truth by their σ): the speeds'
+    // intervals must widen to hold the truth at their rate.
+    let c = forward_case(0.2, 0.8, None);
+    let (col, _) = precrash::forward::collision(&c).unwrap();
+    let n = 60;
+    let mut covered = [0usize; 2];
+    let mut g = precrash::rng::SplitMix64::new(77);
+    for seed in 0..n {
+        let opts = case::synthetic::SyntheticOptions {
+            noise: 0.05,
+            sigma: 0.05,
+            impulse_sigma: None,
+            speed_bounds: (0.0, 60.0),
+            free_headings: vec![],
+            heading_window_deg: 90.0,
+            seed: 500 + seed,
+        };
+        let raw = case::synthetic::synthetic_case(&c, &col, &opts);
+        let text = toml::to_string(&raw).unwrap();
+        let (normal, cx, cy) = (
+            10.0 + 3.0 * g.normal(),
+            2.0 + 0.1 * g.normal(),
+            0.7 + 0.1 * g.normal(),
+        );
+        let text = text
+            .replacen(
+                "normal = 10.0",
+                &format!("normal = {{ value = {normal}, sigma = 3.0 }}"),
+                1,
+            )
+            .replacen(
+                "contact = [2.0, 0.7, 0.0]",
+                &format!(
+                    "contact = [{{ value = {cx}, sigma = 0.1 }}, {{ value = {cy}, sigma = 0.1 }}, 0.0]"
+                ),
+                1,
+            );
+        assert!(
+            text.contains("sigma = 3.0") && text.contains("sigma = 0.1"),
+            "{text}"
+        );
+        let case = parse(&text).unwrap();
+        let r =
+            precrash::estimation::reconstruct(&case, &precrash::estimation::Settings::default())
+                .unwrap();
+        assert!(r.status.trustworthy(), "{seed}: {}", r.status_detail);
+        for (i, truth) in [20.0, 15.0].iter().enumerate() {
+            let ci = r.vehicles[i].speed.ci95().expect("an interval");
+            covered[i] += usize::from(ci.lo <= *truth && *truth <= ci.hi);
+        }
+    }
+    eprintln!("covered {covered:?} of {n}");
+    // 95 % intervals: at least 53 of 60 (below that, p < 0.03 under 95 %).
+    assert!(covered.iter().all(|&c| c >= 53), "{covered:?} of {n}");
+}
