@@ -559,3 +559,66 @@ fn planar_round_trips_with_an_uncertain_crush_plane_and_impact_centre_cover_the_
     // 95 % intervals: at least 53 of 60 (below that, p < 0.03 under 95 %).
     assert!(covered.iter().all(|&c| c >= 53), "{covered:?} of {n}");
 }
+
+#[test]
+fn a_prior_on_mu_over_mu0_pins_what_the_data_leave_free() {
+    // Only the van's plan-view velocity and the saloon's yaw rate: three
+    // measurements for four unknowns (two speeds, S_n, S_t). Without more,
+    // the saloon's speed is not identified (or held by e ≤ 1 alone); a
+    // prior μ/μ₀ = 0.8 ± 0.05 (the truth, noise-free) is the fourth
+    // measurement and gives the truth back exactly.
+    let c = forward_case(0.2, 0.8, None);
+    let (col, _) = precrash::forward::collision(&c).unwrap();
+    let opts = case::synthetic::SyntheticOptions {
+        noise: 0.0,
+        sigma: 0.05,
+        impulse_sigma: None,
+        speed_bounds: (0.0, 60.0),
+        free_headings: vec![],
+        heading_window_deg: 90.0,
+        seed: 0,
+    };
+    let raw = case::synthetic::synthetic_case(&c, &col, &opts);
+    let mut t: toml::Table = toml::from_str(&toml::to_string(&raw).unwrap()).unwrap();
+    let vehicles = t["vehicles"].as_array_mut().unwrap();
+    let van = vehicles[0]["after"].as_table_mut().unwrap();
+    van.remove("angular_velocity");
+    van.remove("angular_velocity_sigma");
+    let saloon = vehicles[1]["after"].as_table_mut().unwrap();
+    saloon.remove("velocity");
+    saloon.remove("velocity_sigma");
+    saloon.remove("frame");
+    let without = toml::to_string(&t).unwrap();
+    let mut prior = toml::Table::new();
+    prior.insert("value".into(), 0.8.into());
+    prior.insert("sigma".into(), 0.05.into());
+    t["impact"]
+        .as_table_mut()
+        .unwrap()
+        .insert("impulse_ratio_of_critical".into(), prior.into());
+    let with = toml::to_string(&t).unwrap();
+    let s = precrash::estimation::Settings::default();
+    let r0 = precrash::estimation::reconstruct(&parse(&without).unwrap(), &s).unwrap();
+    use precrash::estimation::Status;
+    assert!(
+        matches!(r0.status, Status::BoundLimited | Status::NotIdentifiable),
+        "{:?}: {}",
+        r0.status,
+        r0.status_detail
+    );
+    let r = precrash::estimation::reconstruct(&parse(&with).unwrap(), &s).unwrap();
+    assert!(r.status.trustworthy(), "{}", r.status_detail);
+    for (i, truth) in [20.0, 15.0].iter().enumerate() {
+        let v = &r.vehicles[i].speed;
+        assert!((v.value - truth).abs() < 1e-6, "{i}: {v:?}");
+        assert!(v.sigma.is_some_and(|sd| sd > 0.0), "{i}: {v:?}");
+    }
+    let k = r.planar.unwrap();
+    assert!((k.ratio_of_critical.unwrap() - 0.8).abs() < 1e-6, "{k:?}");
+    // A measured μ/μ₀ is a residual of the fit.
+    assert!(
+        r.residuals
+            .iter()
+            .any(|x| x.key == "impact.impulse_ratio_of_critical")
+    );
+}

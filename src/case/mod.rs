@@ -381,14 +381,18 @@ pub enum RatioOfCritical {
         /// Upper bound.
         max: f64,
     },
+    /// `{ value, sigma }`: a measurement (or a prior from the literature) of
+    /// the inverse, within the physical bounds [0, 1].
+    Measured(Measured),
 }
 
 impl RatioOfCritical {
-    /// The bounds `(min, max)` (equal for a number).
+    /// The bounds `(min, max)` (equal for a number; [0, 1] for a measurement).
     pub fn bounds(&self) -> (f64, f64) {
         match *self {
             RatioOfCritical::Known(f) => (f, f),
             RatioOfCritical::Bounds { min, max } => (min, max),
+            RatioOfCritical::Measured(_) => (0.0, 1.0),
         }
     }
 }

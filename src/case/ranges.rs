@@ -153,6 +153,8 @@ pub(crate) const BRAKED: Range = Range::above("a braked share", "", 0.0, 1.0);
 pub(crate) const GRADE: Range = Range::open("a grade", "", -1.0, 1.0).usual(-0.3, 0.3);
 /// Coefficient of restitution.
 pub(crate) const RESTITUTION: Range = Range::closed("a restitution", "", 0.0, 1.0);
+/// Brach's impulse ratio as a fraction of critical, μ/μ₀ (planar).
+pub(crate) const RATIO_OF_CRITICAL: Range = Range::closed("μ/μ₀", "", 0.0, 1.0);
 /// Coulomb friction between the vehicles.
 pub(crate) const VEHICLE_FRICTION: Range =
     Range::above("a friction coefficient between the vehicles", "", 0.0, 10.0).usual(0.05, 1.5);

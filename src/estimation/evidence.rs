@@ -83,13 +83,29 @@ pub struct InnerMaps {
     impulse: Option<[Affine; 3]>,
     /// Measured rotation the model does not predict (J).
     unpredicted: f64,
+    /// Planar model: the pre-impact tangential slip at the impact centre
+    /// `w_t`, the impulse on vehicle 2 `(S_n, S_t)` (affine in both the
+    /// Cartesian and the angular form) and the plan-view compliance
+    /// `(K_nn, K_nt, K_tt)` at these outer parameters (`docs/planar.md`,
+    /// (P2), (P4)), for μ/μ₀.
+    planar: Option<PlanarMaps>,
 }
 
-const N: usize = 3 * 3 * 2 + 2 + 2 + 3;
+/// [`InnerMaps::planar`].
+#[derive(Debug, Clone)]
+struct PlanarMaps {
+    slip: Affine,
+    impulse: [Affine; 2],
+    compliance: [f64; 3],
+}
+
+const N: usize = 3 * 3 * 2 + 2 + 2 + 3 + 1;
 
 impl InnerMaps {
     /// The maps at outer parameters `outer`, from `k + 1` forward evaluations.
     pub fn new(p: &Problem, outer: &[f64]) -> Self {
+        let compliance = p.plan_view_compliance(outer);
+        let planar = compliance.is_some();
         let rows = p.affine_map::<N>(outer, |s| {
             let o = p.outcome(s);
             let mut x = [f64::NAN; N];
@@ -109,6 +125,9 @@ impl InnerMaps {
             }
             let s2 = o.frame.to_ntb(&o.received[1]);
             x[22..25].copy_from_slice(s2.as_slice());
+            if planar {
+                x[25] = p.plan_view_slip(s).map_or(f64::NAN, |w| w[1]);
+            }
             x
         });
         let rows: Vec<Affine> = rows.into_iter().map(|(g, c)| Affine { g, c }).collect();
@@ -128,12 +147,52 @@ impl InnerMaps {
         let impulse = p
             .cartesian
             .then(|| [rows[22].clone(), rows[23].clone(), rows[24].clone()]);
+        let planar = compliance
+            .filter(|_| rows[25].c.is_finite())
+            .map(|k| PlanarMaps {
+                slip: rows[25].clone(),
+                impulse: [rows[22].clone(), rows[23].clone()],
+                compliance: k,
+            });
         Self {
             vehicles: [vehicle(0), vehicle(1)],
             closing,
             impulse,
             unpredicted: p.unpredicted_rotation,
+            planar,
         }
+    }
+
+    /// Planar model: μ/μ₀ at the impact centre and its exact gradient, from
+    /// `μ = S_t/S_n`, `e = −w_n'/w_n`, `r = w_t/w_n` and (P8)
+    /// `μ₀ = (K_nn r − K_nt (1 + e)) / (K_tt (1 + e) − K_nt r)`: with
+    /// `a = 1 + e`, `N` and `D` the numerator and denominator of μ₀ and
+    /// `F = μ D/N`, `∂F/∂μ = D/N`, `∂F/∂a = μ (K_tt N + K_nt D)/N²`,
+    /// `∂F/∂r = −μ (K_nt N + K_nn D)/N²` (`docs/inverse.md`, "Planar model").
+    fn ratio_of_critical(&self, q: &DVector<f64>) -> Option<Valued> {
+        let pm = self.planar.as_ref()?;
+        let (wt, s, [knn, knt, ktt]) = (&pm.slip, &pm.impulse, pm.compliance);
+        let [w, wa] = self.closing.as_ref()?;
+        let (sn, st) = (s[0].at(q), s[1].at(q));
+        let (wn, wna, wtv) = (w.at(q), wa.at(q), wt.at(q));
+        let mu = st / sn;
+        let a = 1.0 - wna / wn;
+        let r = wtv / wn;
+        let num = knn * r - knt * a;
+        let den = ktt * a - knt * r;
+        let f = mu * den / num;
+        let (df_mu, df_a, df_r) = (
+            den / num,
+            mu * (ktt * num + knt * den) / (num * num),
+            -mu * (knt * num + knn * den) / (num * num),
+        );
+        let mut g = DVector::zeros(q.len());
+        g.axpy(-df_mu * st / (sn * sn), &s[0].g, 1.0);
+        g.axpy(df_mu / sn, &s[1].g, 1.0);
+        g.axpy(-df_a / wn, &wa.g, 1.0);
+        g.axpy(df_a * wna / (wn * wn) - df_r * wtv / (wn * wn), &w.g, 1.0);
+        g.axpy(df_r / wn, &wt.g, 1.0);
+        Some((f, g))
     }
 
     /// Kinetic energy before minus after (J) and its gradient, the
@@ -235,6 +294,7 @@ impl InnerMaps {
                 let (x, y) = (num.at(q), s[1].at(q));
                 (x / y, (&num.g * (1.0 / y)) - &s[1].g * (x / (y * y)))
             }
+            Observable::RatioOfCritical => self.ratio_of_critical(q)?,
             Observable::Restitution => {
                 let [w, wa] = self.closing.as_ref()?;
                 let (x, xa) = (w.at(q), wa.at(q));
@@ -379,6 +439,90 @@ speed = { value = 0.5, sigma = 0.1 }
         assert!(vb.x.hypot(vb.y) > 0.0 && vb.x.hypot(vb.y) < 1.0, "{vb}");
         // 2 speeds, 2 departures.
         assert_eq!(check(&p, &outer, &q), 4);
+    }
+
+    /// Planar model: a measured μ/μ₀ (`impact.impulse_ratio_of_critical =
+    /// { value, sigma }`) and the restitution, against `predict` (Brach's
+    /// inverse map, `PlanarImpact::coefficients`) and its differences; two
+    /// vehicles, and a car into a fixed object.
+    #[test]
+    fn the_ratio_of_critical_agrees_with_predict() {
+        let two = r#"
+name = "planar"
+model = "planar"
+[impact]
+normal = 10.0
+restitution = { value = 0.2, sigma = 0.05 }
+impulse_ratio_of_critical = { value = 0.8, sigma = 0.1 }
+[[vehicles]]
+label = "Van"
+mass = 1800.0
+inertia = [600.0, 3000.0, 3300.0]
+speed = { min = 0.0, max = 60.0 }
+heading = 30.0
+contact = [2.0, 0.7, 0.0]
+[vehicles.after]
+frame = "body"
+velocity = [12.4, -2.0]
+velocity_sigma = 0.05
+[[vehicles]]
+label = "Saloon"
+mass = 1300.0
+inertia = [450.0, 1900.0, 2100.0]
+speed = { min = 0.0, max = 60.0 }
+heading = -60.0
+contact = [0.4, 0.9, 0.0]
+[vehicles.after]
+frame = "body"
+velocity = [12.1, 10.4]
+velocity_sigma = 0.05
+"#;
+        let pole = r#"
+name = "pole"
+model = "planar"
+[impact]
+normal = 10.0
+restitution = { value = 0.1, sigma = 0.05 }
+impulse_ratio_of_critical = { value = 0.8, sigma = 0.1 }
+[[vehicles]]
+label = "Car"
+mass = 1400.0
+inertia = [500.0, 2200.0, 2400.0]
+speed = { min = 0.0, max = 60.0 }
+heading = 0.0
+contact = [2.0, -0.7, 0.0]
+[vehicles.after]
+frame = "body"
+velocity = [1.3, 2.2]
+velocity_sigma = 0.1
+[[vehicles]]
+label = "Pole"
+kind = "fixed"
+"#;
+        for (text, q) in [
+            (two, vec![20.0, 15.0, 11_500.0, 8_100.0]),
+            (pole, vec![15.0, 18_400.0, -6_400.0]),
+        ] {
+            let case = case::from_str(text, Path::new("planar.toml")).unwrap();
+            let p = Problem::assemble(&case).unwrap();
+            assert!(p.cartesian);
+            assert!(
+                p.measurements
+                    .iter()
+                    .any(|m| m.observable == Observable::RatioOfCritical)
+            );
+            // Restitution and μ/μ₀.
+            assert_eq!(check(&p, &[], &q), 2, "{text}");
+            // The angular form (what `Problem::from_case` picks for a measured
+            // restitution): the impulse direction φ outer, speeds and |S| inner.
+            let angular = Problem::from_case(&case).unwrap();
+            assert!(!angular.cartesian);
+            let s = q[q.len() - 2].hypot(q[q.len() - 1]);
+            let mut qa = q[..q.len() - 2].to_vec();
+            qa.push(s);
+            let phi = q[q.len() - 1].atan2(q[q.len() - 2]);
+            assert_eq!(check(&angular, &[phi], &qa), 2, "{text}");
+        }
     }
 
     /// At a post-impact speed of exactly zero |v| has no gradient; the one

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::case::{
     After, AngularVelocity, Case, CaseError, ImpulseMagnitude, InputKey, Measured, Quantity,
-    Restitution, Spread, VelocityFrame,
+    RatioOfCritical, Restitution, Spread, VelocityFrame,
 };
 use crate::physics::{CollisionFrame, Impulse, RigidBody, energy, frame, runout};
 
@@ -302,6 +302,9 @@ pub enum Observable {
     ImpulseMagnitude,
     /// Restitution at O, `e = −w'/w`.
     Restitution,
+    /// Planar model: Brach's impulse ratio as a fraction of its critical
+    /// value, μ/μ₀ at the impact centre (`docs/planar.md`, (P8), (P9)).
+    RatioOfCritical,
     /// θ = S_n/S_t on vehicle 2 (a prior).
     Theta,
     /// θ_b = S_b/S_t on vehicle 2 (a prior).
@@ -360,6 +363,7 @@ impl Observable {
                 | Observable::Departure { .. }
                 | Observable::EnergyDissipated
                 | Observable::Restitution
+                | Observable::RatioOfCritical
                 | Observable::HorizontalSpeed { .. }
         )
     }
@@ -371,7 +375,10 @@ impl Observable {
             | Observable::HorizontalSpeed { .. } => "m/s",
             Observable::AngularVelocity { .. } => "rad/s",
             Observable::ImpulseMagnitude => "N·s",
-            Observable::Restitution | Observable::Theta | Observable::ThetaB => "–",
+            Observable::Restitution
+            | Observable::RatioOfCritical
+            | Observable::Theta
+            | Observable::ThetaB => "–",
             Observable::RunoutDistance { .. } => "m",
             Observable::RotationToRest { .. } | Observable::Departure { .. } => "rad",
             Observable::EnergyDissipated => "J",
@@ -1237,11 +1244,22 @@ impl Problem {
             (None, true) => Some((0.0, 1.0)),
         };
         let critical_bounds = match (model, restitution_bounds) {
-            (Model::Planar, Some(_)) => Some(
-                case.impact
-                    .impulse_ratio_of_critical
-                    .map_or((0.0, 1.0), |r| r.bounds()),
-            ),
+            (Model::Planar, Some(_)) => {
+                if let Some(RatioOfCritical::Measured(m)) = case.impact.impulse_ratio_of_critical {
+                    measurements.push(Measurement {
+                        observable: Observable::RatioOfCritical,
+                        value: m.value,
+                        sigma: m.sigma,
+                        label: "μ/μ₀ at the impact centre".into(),
+                        key: "impact.impulse_ratio_of_critical".into(),
+                    });
+                }
+                Some(
+                    case.impact
+                        .impulse_ratio_of_critical
+                        .map_or((0.0, 1.0), |r| r.bounds()),
+                )
+            }
             (Model::Planar, None) => {
                 if let Some(r) = case.impact.impulse_ratio_of_critical {
                     unused.push(Unused {
@@ -1622,6 +1640,10 @@ impl Problem {
                 }
                 Observable::ImpulseMagnitude => s.magnitude,
                 Observable::Restitution => closing.map_or(f64::NAN, |(w, wa)| -wa / w),
+                Observable::RatioOfCritical => self
+                    .planar_coefficients(s)
+                    .and_then(|c| c.ratio_of_critical)
+                    .unwrap_or(f64::NAN),
                 // The ratios of a unit impulse: defined even where |S| = 0
                 // (the inner block's affine map evaluates there).
                 Observable::Theta => {
@@ -2022,20 +2044,38 @@ impl Problem {
     /// centre (`docs/planar.md`, (P4)), from the bodies, headings and normal
     /// of `s` (a fixed object's terms are zero).
     pub fn compliance_ratio(&self, s: &State) -> f64 {
+        self.compliance(s)
+            .map_or(f64::NAN, |[knn, knt, _]| knt / knn)
+    }
+
+    /// The plan-view compliance `(K_nn, K_nt, K_tt)` at the impact centre
+    /// (`docs/planar.md`, (P4)) of the bodies, headings and normal of `s`; a
+    /// fixed object's terms are zero (the limit 1/m, 1/I → 0). `None` where a
+    /// vehicle's contact point is unknown.
+    fn compliance(&self, s: &State) -> Option<[f64; 3]> {
         let f = self.frame(s);
-        let (mut knn, mut ktn) = (0.0, 0.0);
+        let mut k = [0.0; 3];
         for i in 0..2 {
             let b = &s.bodies[i];
             if b.fixed {
                 continue;
             }
-            let Some(c) = b.contact else { return f64::NAN };
-            let r = f.to_ntb(&frame::to_ground(s.headings[i], &c));
+            let r = f.to_ntb(&frame::to_ground(s.headings[i], &b.contact?));
             let inv_i = 1.0 / b.inertia.z;
-            knn += b.inverse_mass() + r.y * r.y * inv_i;
-            ktn -= r.x * r.y * inv_i;
+            k[0] += b.inverse_mass() + r.y * r.y * inv_i;
+            k[1] -= r.x * r.y * inv_i;
+            k[2] += b.inverse_mass() + r.x * r.x * inv_i;
         }
-        ktn / knn
+        Some(k)
+    }
+
+    /// Planar model: the plan-view compliance at outer parameters `outer`
+    /// (it does not depend on the inner block); `None` for the other models.
+    pub fn plan_view_compliance(&self, outer: &[f64]) -> Option<[f64; 3]> {
+        if self.model != Model::Planar {
+            return None;
+        }
+        self.compliance(&self.state(outer, &[]))
     }
 
     /// The rows `μ_min ≤ μ/μ₀ ≤ μ_max` of the planar model over the inner

@@ -197,23 +197,7 @@ impl Validator<'_> {
         };
         let impulse_ratio_of_critical = match r.impulse_ratio_of_critical {
             None => None,
-            Some(v) => {
-                let key = "impact.impulse_ratio_of_critical";
-                let in_unit = |x: f64, key: &str| -> Result<f64, CaseError> {
-                    if (0.0..=1.0).contains(&x) {
-                        Ok(x)
-                    } else {
-                        Err(self.err(key, format!("expected μ/μ₀ within [0, 1] (friction opposes the slip at the impact centre, never drives or reverses it), found {x}")))
-                    }
-                };
-                Some(match self.quantity(&v, key, "μ/μ₀, within [0, 1]")? {
-                    Quantity::Known(f) => RatioOfCritical::Known(in_unit(f, key)?),
-                    Quantity::Bounded { min, max } => RatioOfCritical::Bounds {
-                        min: in_unit(min, &format!("{key}.min"))?,
-                        max: in_unit(max, &format!("{key}.max"))?,
-                    },
-                })
-            }
+            Some(v) => Some(self.ratio_of_critical(&v)?),
         };
         Ok(ImpactSpec {
             impulse_ratio_of_critical,
@@ -230,17 +214,55 @@ impl Validator<'_> {
 
     /// `restitution`: a number (known), `{ min, max }` (bounds) or `{ value, sigma }` (measured).
     pub(super) fn restitution(&self, v: &Value) -> Result<Restitution, CaseError> {
-        let key = "impact.restitution";
+        Ok(
+            match self.unit_interval(
+                v,
+                "impact.restitution",
+                "a restitution",
+                &ranges::RESTITUTION,
+            )? {
+                UnitInterval::Known(e) => Restitution::Known(e),
+                UnitInterval::Bounds(min, max) => Restitution::Bounds { min, max },
+                UnitInterval::Measured(m) => Restitution::Measured(m),
+            },
+        )
+    }
+
+    /// `[impact] impulse_ratio_of_critical` (planar): μ/μ₀ as a number, bounds
+    /// or a measurement (a prior), within [0, 1].
+    fn ratio_of_critical(&self, v: &Value) -> Result<RatioOfCritical, CaseError> {
+        let what =
+            "μ/μ₀ (friction opposes the slip at the impact centre, never drives or reverses it)";
+        Ok(
+            match self.unit_interval(
+                v,
+                "impact.impulse_ratio_of_critical",
+                what,
+                &ranges::RATIO_OF_CRITICAL,
+            )? {
+                UnitInterval::Known(f) => RatioOfCritical::Known(f),
+                UnitInterval::Bounds(min, max) => RatioOfCritical::Bounds { min, max },
+                UnitInterval::Measured(m) => RatioOfCritical::Measured(m),
+            },
+        )
+    }
+
+    /// A number (known), `{ min, max }` (bounds) or `{ value, sigma }`
+    /// (measured) of a quantity that lies in [0, 1], each value checked.
+    fn unit_interval(
+        &self,
+        v: &Value,
+        key: &str,
+        what: &str,
+        range: &Range,
+    ) -> Result<UnitInterval, CaseError> {
         let expected =
             "a number (known), { min, max } (bounds) or { value, sigma } (measured), within [0, 1]";
         let in_unit = |x: f64, key: &str| -> Result<f64, CaseError> {
             if (0.0..=1.0).contains(&x) {
                 Ok(x)
             } else {
-                Err(self.err(
-                    key,
-                    format!("expected a restitution within [0, 1], found {x}"),
-                ))
+                Err(self.err(key, format!("expected {what} within [0, 1], found {x}")))
             }
         };
         match v {
@@ -253,24 +275,20 @@ impl Validator<'_> {
                         .ok_or_else(|| self.err(&key, format!("missing; expected {expected}")))?;
                     self.number(x, &key, "a finite number")
                 };
-                let value = in_unit(get("value")?, "impact.restitution.value")?;
-                let sigma = self.positive(
-                    get("sigma")?,
-                    "impact.restitution.sigma",
-                    "a standard deviation",
-                )?;
-                let sigma =
-                    self.range_sigma(sigma, "impact.restitution.sigma", &ranges::RESTITUTION)?;
-                Ok(Restitution::Measured(Measured { value, sigma }))
+                let value = in_unit(get("value")?, &format!("{key}.value"))?;
+                let sigma_key = format!("{key}.sigma");
+                let sigma = self.positive(get("sigma")?, &sigma_key, "a standard deviation")?;
+                let sigma = self.range_sigma(sigma, &sigma_key, range)?;
+                Ok(UnitInterval::Measured(Measured { value, sigma }))
             }
-            Value::Table(_) => match self.quantity(v, key, "restitution")? {
-                Quantity::Bounded { min, max } => Ok(Restitution::Bounds {
-                    min: in_unit(min, "impact.restitution.min")?,
-                    max: in_unit(max, "impact.restitution.max")?,
-                }),
-                Quantity::Known(e) => Ok(Restitution::Known(in_unit(e, key)?)),
+            Value::Table(_) => match self.quantity(v, key, what)? {
+                Quantity::Bounded { min, max } => Ok(UnitInterval::Bounds(
+                    in_unit(min, &format!("{key}.min"))?,
+                    in_unit(max, &format!("{key}.max"))?,
+                )),
+                Quantity::Known(e) => Ok(UnitInterval::Known(in_unit(e, key)?)),
             },
-            other => Ok(Restitution::Known(in_unit(
+            other => Ok(UnitInterval::Known(in_unit(
                 self.number(other, key, expected)?,
                 key,
             )?)),
@@ -319,4 +337,11 @@ impl Validator<'_> {
             impulse,
         })
     }
+}
+
+/// A quantity within [0, 1] as the case gives it.
+enum UnitInterval {
+    Known(f64),
+    Bounds(f64, f64),
+    Measured(Measured),
 }
