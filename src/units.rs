@@ -124,9 +124,48 @@ pub fn chi2(x: f64) -> String {
     }
 }
 
+/// A p-value for people: three decimals from 0.001 up, three significant
+/// digits in exponent form below; a p-value that underflowed to 0 (the χ²
+/// tail is below the smallest double, about 10⁻³⁰⁸) prints as `< 1e-300`,
+/// never as a bare 0, which would read as certainty.
+pub fn p_value(p: f64) -> String {
+    if p.is_nan() {
+        "undefined".into()
+    } else if p <= 0.0 {
+        "< 1e-300".into()
+    } else if p < 1e-3 {
+        format!("{p:.2e}")
+    } else {
+        format!("{p:.3}")
+    }
+}
+
+/// `p = …` for prose, or `p < 1e-300` where the p-value underflowed
+/// ([`p_value`]).
+pub fn p_equals(p: f64) -> String {
+    if p <= 0.0 {
+        format!("p {}", p_value(p))
+    } else {
+        format!("p = {}", p_value(p))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn p_values_never_print_as_a_bare_zero() {
+        assert_eq!(p_value(0.0), "< 1e-300");
+        assert_eq!(p_value(2.03e-8), "2.03e-8");
+        assert_eq!(p_value(0.0013), "0.001");
+        assert_eq!(p_value(0.366), "0.366");
+        assert_eq!(p_value(1.0), "1.000");
+        // The smallest positive p the tail function can return still prints.
+        assert_eq!(p_value(5e-324), "4.94e-324");
+        assert_eq!(p_equals(0.0), "p < 1e-300");
+        assert_eq!(p_equals(0.25), "p = 0.250");
+    }
 
     #[test]
     fn normalisation_lands_in_half_open_interval() {

@@ -1109,8 +1109,9 @@ pub fn assemble(
             (
                 Status::ModelRejected,
                 format!(
-                    "χ² = {} on {on} (p = {p:.2e} < {}); worst residual: {} ({:+.2} σ)",
+                    "χ² = {} on {on} ({} < {}); worst residual: {} ({:+.2} σ)",
                     units::chi2(chi2),
+                    units::p_equals(p),
                     settings.reject_p_value,
                     w.measurement,
                     w.normalized
@@ -1127,18 +1128,24 @@ pub fn assemble(
             (
                 Status::ModelRejected,
                 format!(
-                    "χ² = {} on {on} (p = {p:.3}), but the largest residual, {} ({:+.2} σ), is too large for noise among {} measurements (p = {q:.2e} < {}, Šidák-corrected)",
+                    "χ² = {} on {on} ({}), but the largest residual, {} ({:+.2} σ), is too large for noise among {} measurements ({} < {}, Šidák-corrected)",
                     units::chi2(chi2),
+                    units::p_equals(p),
                     w.measurement,
                     w.normalized,
                     residuals.len(),
+                    units::p_equals(q),
                     settings.reject_p_value
                 ),
             )
         } else {
             (
                 Status::Converged,
-                format!("χ² = {} on {on} (p = {p:.3})", units::chi2(chi2)),
+                format!(
+                    "χ² = {} on {on} ({})",
+                    units::chi2(chi2),
+                    units::p_equals(p)
+                ),
             )
         }
     } else {

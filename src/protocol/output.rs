@@ -374,7 +374,7 @@ pub fn text_row(f: &Fitted) -> String {
         pm(r.restitution.as_ref(), 1.0, 3),
         r.energy.dissipated().value / 1e3,
         r.momentum_p_value
-            .map_or("–".to_string(), |p| format!("{p:.3}")),
+            .map_or("–".to_string(), crate::units::p_value),
     );
     for w in &r.warnings {
         let _ = writeln!(s, "    ! {w}");
@@ -458,7 +458,7 @@ pub fn pool_text(p: &PoolSummary) -> String {
                 .map_or(String::new(), |e| format!(", ψ {}°", pm(Some(&e), DEG, 3))),
             crate::report::text::chi2(c.chi2),
             c.dof,
-            c.p_value.map_or("–".into(), |p| format!("{p:.3}"))
+            c.p_value.map_or("–".into(), crate::units::p_value)
         );
     }
     if let Some(pr) = &p.prior {

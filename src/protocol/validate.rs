@@ -214,7 +214,10 @@ impl Check {
             expected: Expected::Zero,
             tolerance: tolerance.is_finite().then_some(tolerance),
             verdict,
-            explanation: format!("{explanation}; χ² {chi2:.1} on {dof} dof (p = {p:.2e})"),
+            explanation: format!(
+                "{explanation}; χ² {chi2:.1} on {dof} dof ({})",
+                crate::units::p_equals(p)
+            ),
         }
     }
 

@@ -390,10 +390,10 @@ pub fn reconstruction_in(r: &Reconstruction, sys: System) -> String {
     }
     let _ = writeln!(
         o,
-        "\nFit: χ² = {}, {} degrees of freedom, p = {}",
+        "\nFit: χ² = {}, {} degrees of freedom, {}",
         chi2(r.chi2),
         r.dof,
-        r.p_value.map_or("n/a".into(), |p| format!("{p:.3}"))
+        r.p_value.map_or("p = n/a".into(), units::p_equals)
     );
     let us_head = if sys.us() {
         format!(" {:>20}", "measured (US)")
