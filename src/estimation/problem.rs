@@ -2084,8 +2084,9 @@ impl Problem {
     /// frictionless impulse of the same restitution would leave (P11), both
     /// affine in (speeds, S), `σ (w_t' − (1 − max) w_t⁰) ≤ 0`,
     /// `σ ((1 − min) w_t⁰ − w_t') ≤ 0` and `σ w_t⁰ ≤ 0`. σ, the side of the
-    /// slip, is taken from a first solve with the restitution rows only
-    /// (the data decide it), else from the nominal state.
+    /// slip, is the wedge of lower χ² of the two (each a convex QP), the side
+    /// a first solve with the restitution rows only points to kept on a tie;
+    /// without a first solve, the nominal state's side.
     fn critical_rows(
         &self,
         outer: &[f64],
@@ -2112,22 +2113,22 @@ impl Problem {
                 None,
                 None,
             );
-            (sol.ok && sol.q.iter().all(|x| x.is_finite())).then_some(sol.q)
+            (sol.ok && sol.q.iter().all(|x| x.is_finite())).then_some((sol.q, sol.chi2))
         };
         let nominal = DVector::from_iterator(
             self.inner.len(),
             self.inner.iter().map(|p| self.fixed.get(p.kind)),
         );
-        let first = solve(restitution);
+        let first = solve(restitution).map(|(q, _)| q);
         let q0 = first.clone().unwrap_or_else(|| nominal.clone());
-        let sigma = if g0.dot(&q0) + c0 > 0.0 { -1.0 } else { 1.0 };
+        let sigma0 = if g0.dot(&q0) + c0 > 0.0 { -1.0 } else { 1.0 };
         let row = |name: String, g: DVector<f64>, c: f64, equality: bool| InnerConstraint {
             name,
             g,
             h: -c,
             equality,
         };
-        let build = |bmin: f64, bmax: f64| {
+        let build = |sigma: f64, bmin: f64, bmax: f64| {
             let max_g = (&gwta - &g0 * (1.0 - bmax)) * sigma;
             let max_c = sigma * (cwta - (1.0 - bmax) * c0);
             let mut rows = vec![(
@@ -2179,9 +2180,29 @@ impl Problem {
         // 0 and 1 (and in a central impact); for a bound inside (0, 1) the
         // F of μ/μ₀ = bound moves with the state, so it is found at the
         // solution by a fixed-point iteration (`docs/inverse.md`, "Planar model").
+        // The admissible set is the union of two convex wedges, one per
+        // side of the slip; the first solve points to one, and the other is
+        // solved too where it exists: the lower χ² wins (the data's side
+        // kept on a tie), so a first solve near w_t⁰ = 0 cannot hold the
+        // answer in the wrong wedge.
+        let sigma = match first {
+            None => sigma0,
+            Some(_) => {
+                let chi2 = |sg: f64| {
+                    solve(&[restitution, &build(sg, fmin, fmax)[..]].concat())
+                        .map_or(f64::INFINITY, |(_, c)| c)
+                };
+                let (kept, other) = (chi2(sigma0), chi2(-sigma0));
+                if other < kept - 1e-9 * (1.0 + kept.abs()) {
+                    -sigma0
+                } else {
+                    sigma0
+                }
+            }
+        };
         let interior = |f: f64| f > 0.0 && f < 1.0;
         if !(interior(fmin) || interior(fmax)) || first.is_none() {
-            return build(fmin, fmax);
+            return build(sigma, fmin, fmax);
         }
         let (mut bmin, mut bmax) = (fmin, fmax);
         let mut q = q0;
@@ -2196,12 +2217,12 @@ impl Problem {
             if moved < 1e-10 {
                 break;
             }
-            match solve(&[restitution, &build(bmin, bmax)[..]].concat()) {
-                Some(next) => q = next,
+            match solve(&[restitution, &build(sigma, bmin, bmax)[..]].concat()) {
+                Some((next, _)) => q = next,
                 None => break,
             }
         }
-        build(bmin, bmax)
+        build(sigma, bmin, bmax)
     }
 
     /// Planar model: Brach's coefficients (e, μ, μ₀, μ/μ₀) of the impulse at
