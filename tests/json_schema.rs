@@ -1,9 +1,12 @@
-//! The `reconstruct --json` document keeps today's keys (`docs/output.md`):
-//! the complete set of key paths of two shipped cases, recursively, arrays
-//! by their first element, is compared with the set printed before the
-//! `schema_version` key was added (the literal lists below, generated once
-//! from that output), plus `schema_version`. A key removed or renamed fails
-//! here; a key added must be added to the lists (and to docs/output.md).
+//! The `reconstruct --json` and `forward --json` documents keep today's
+//! keys (`docs/output.md`): the complete set of key paths, recursively,
+//! arrays by their first element, is compared with the set printed before
+//! the documents were derived with serde (the literal lists below,
+//! generated once from that output), plus `schema_version`. Two shipped
+//! cases are compared whole; the sections only some runs have (`planar`,
+//! `monte_carlo`, `profiles`) are compared in a run that has them; and a
+//! forward case. A key removed or renamed fails here; a key added must be
+//! added to the lists (and to docs/output.md).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -37,37 +40,55 @@ fn paths(v: &Value, prefix: &str, out: &mut BTreeSet<String>) {
     }
 }
 
-/// `precrash reconstruct CASE --json --no-profile`, parsed.
-fn reconstruct_json(case: &str) -> Value {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(case);
+/// `precrash ARGS`, its stdout parsed as one JSON document.
+fn precrash_json(args: &[&str]) -> Value {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = Command::new(env!("CARGO_BIN_EXE_precrash"))
-        .args(["reconstruct"])
-        .arg(&path)
-        .args(["--json", "--no-profile"])
+        .current_dir(dir)
+        .args(args)
         .output()
         .expect("run precrash");
     assert!(
         matches!(out.status.code(), Some(0 | 1)),
-        "{case}: exit {:?}: {}",
+        "{args:?}: exit {:?}: {}",
         out.status.code(),
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).expect("stdout is one JSON document")
 }
 
-fn check(case: &str, today: &[&str]) {
-    let doc = reconstruct_json(case);
-    assert_eq!(doc["schema_version"], 1, "{case}: schema_version");
+/// `precrash reconstruct CASE --json --no-profile`, parsed.
+fn reconstruct_json(case: &str) -> Value {
+    precrash_json(&["reconstruct", case, "--json", "--no-profile"])
+}
+
+/// The key paths of `doc` that `keep` accepts, against `today` (plus
+/// `schema_version`, where `keep` accepts it).
+fn compare(what: &str, doc: &Value, today: &[&str], keep: impl Fn(&str) -> bool) {
+    assert_eq!(doc["schema_version"], 1, "{what}: schema_version");
     let mut got = BTreeSet::new();
-    paths(&doc, "", &mut got);
+    paths(doc, "", &mut got);
+    got.retain(|p| keep(p));
     let mut want: BTreeSet<String> = today.iter().map(|s| s.to_string()).collect();
-    want.insert("schema_version".into());
+    if keep("schema_version") {
+        want.insert("schema_version".into());
+    }
     let missing: Vec<_> = want.difference(&got).collect();
     let extra: Vec<_> = got.difference(&want).collect();
     assert!(
         missing.is_empty() && extra.is_empty(),
-        "{case}: keys missing {missing:?}, keys not in the list {extra:?}"
+        "{what}: keys missing {missing:?}, keys not in the list {extra:?}"
     );
+}
+
+fn check(case: &str, today: &[&str]) {
+    compare(case, &reconstruct_json(case), today, |_| true);
+}
+
+/// Whether `path` is `section` or under it.
+fn under(path: &str, section: &str) -> bool {
+    path.strip_prefix(section)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
 }
 
 #[test]
@@ -78,6 +99,35 @@ fn seed_table1_keeps_todays_keys() {
 #[test]
 fn evidence_runout_keeps_todays_keys() {
     check("cases/evidence-runout.toml", EVIDENCE_RUNOUT);
+}
+
+#[test]
+fn planar_section_keeps_todays_keys() {
+    let doc = reconstruct_json("cases/planar-oblique.toml");
+    compare("planar-oblique", &doc, PLANAR, |p| under(p, "planar"));
+}
+
+#[test]
+fn monte_carlo_and_profile_sections_keep_todays_keys() {
+    let doc = precrash_json(&[
+        "reconstruct",
+        "cases/seed-table1.toml",
+        "--json",
+        "--mc",
+        "20",
+        "--seed",
+        "1",
+        "--quiet",
+    ]);
+    compare("seed-table1 --mc 20", &doc, MONTE_CARLO_AND_PROFILES, |p| {
+        under(p, "monte_carlo") || under(p, "profiles")
+    });
+}
+
+#[test]
+fn forward_keeps_todays_keys() {
+    let doc = precrash_json(&["forward", "cases/forward-example.toml", "--json"]);
+    compare("forward-example", &doc, FORWARD, |_| true);
 }
 
 /// Key paths of `reconstruct cases/seed-table1.toml --json --no-profile` before `schema_version`.
@@ -432,9 +482,103 @@ const EVIDENCE_RUNOUT: &[&str] = &[
     "warnings[]",
 ];
 
+/// The `planar` section of `reconstruct cases/planar-oblique.toml --json --no-profile`.
+const PLANAR: &[&str] = &[
+    "planar",
+    "planar.critical_ratio",
+    "planar.impulse_ratio",
+    "planar.impulse_ratio_of_critical",
+    "planar.restitution",
+];
+
+/// The `monte_carlo` and `profiles` sections of `reconstruct
+/// cases/seed-table1.toml --json --mc 20 --seed 1`.
+const MONTE_CARLO_AND_PROFILES: &[&str] = &[
+    "monte_carlo",
+    "monte_carlo.failed",
+    "monte_carlo.percentiles",
+    "monte_carlo.percentiles.heading_1_deg",
+    "monte_carlo.percentiles.heading_1_deg.p2_5",
+    "monte_carlo.percentiles.heading_1_deg.p50",
+    "monte_carlo.percentiles.heading_1_deg.p97_5",
+    "monte_carlo.percentiles.impulse_magnitude",
+    "monte_carlo.percentiles.impulse_magnitude.p2_5",
+    "monte_carlo.percentiles.impulse_magnitude.p50",
+    "monte_carlo.percentiles.impulse_magnitude.p97_5",
+    "monte_carlo.percentiles.speed_1",
+    "monte_carlo.percentiles.speed_1.p2_5",
+    "monte_carlo.percentiles.speed_1.p50",
+    "monte_carlo.percentiles.speed_1.p97_5",
+    "monte_carlo.percentiles.speed_2",
+    "monte_carlo.percentiles.speed_2.p2_5",
+    "monte_carlo.percentiles.speed_2.p50",
+    "monte_carlo.percentiles.speed_2.p97_5",
+    "monte_carlo.percentiles.theta",
+    "monte_carlo.percentiles.theta.p2_5",
+    "monte_carlo.percentiles.theta.p50",
+    "monte_carlo.percentiles.theta.p97_5",
+    "monte_carlo.percentiles.theta_b",
+    "monte_carlo.percentiles.theta_b.p2_5",
+    "monte_carlo.percentiles.theta_b.p50",
+    "monte_carlo.percentiles.theta_b.p97_5",
+    "monte_carlo.samples",
+    "monte_carlo.seed",
+    "monte_carlo.speed_correlation",
+    "profiles",
+    "profiles[]",
+    "profiles[].curve",
+    "profiles[].curve[]",
+    "profiles[].curve[][]",
+    "profiles[].delta_chi2_95",
+    "profiles[].interval",
+    "profiles[].interval[]",
+    "profiles[].open_ends",
+    "profiles[].open_ends[]",
+    "profiles[].parameter",
+    "profiles[].through_infinity",
+    "profiles[].unit_factor_to_display",
+];
+
+/// Key paths of `forward cases/forward-example.toml --json` before `schema_version`.
+const FORWARD: &[&str] = &[
+    "energy_dissipated",
+    "impulse",
+    "impulse.b",
+    "impulse.magnitude",
+    "impulse.n",
+    "impulse.t",
+    "impulse_ground",
+    "impulse_ground[]",
+    "impulse_source",
+    "model",
+    "momentum_after",
+    "momentum_after[]",
+    "momentum_before",
+    "momentum_before[]",
+    "name",
+    "normal_deg",
+    "restitution",
+    "theta",
+    "theta_b",
+    "vehicles",
+    "vehicles[]",
+    "vehicles[].angular_velocity_after",
+    "vehicles[].angular_velocity_after[]",
+    "vehicles[].delta_v",
+    "vehicles[].heading_deg",
+    "vehicles[].kinetic_energy_after",
+    "vehicles[].kinetic_energy_before",
+    "vehicles[].pdof_deg",
+    "vehicles[].speed_before",
+    "vehicles[].velocity_after_body",
+    "vehicles[].velocity_after_body[]",
+    "vehicles[].velocity_after_ground",
+    "vehicles[].velocity_after_ground[]",
+];
+
 /// `Reconstruction` serialises itself (serde), in process: the status by
-/// its output name, the numbers as computed. The CLI's document is still
-/// assembled by `report::json` (its keys are the ones checked above).
+/// its output name, the numbers as computed. The CLI's document is the
+/// `report::json` one (its keys are the ones checked above).
 #[test]
 fn reconstruction_serialises() {
     let text = include_str!("../cases/seed-table1.toml");
@@ -448,4 +592,42 @@ fn reconstruction_serialises() {
         r.vehicles[0].speed.value
     );
     assert_eq!(v["impulse"].as_array().map(Vec::len), Some(3));
+}
+
+/// The documents' structs declare their members in alphabetical order,
+/// the order the documents had when they were assembled as sorted
+/// `serde_json` maps: the text the commands print equals the sorted value's,
+/// byte for byte, at every level (here with profiles, Monte Carlo and the
+/// lines of action of Table 1, and a forward case).
+#[test]
+fn documents_are_printed_in_todays_key_order() {
+    use precrash::report::json;
+    let sorted = |v: &Value| serde_json::to_string_pretty(v).unwrap() + "\n";
+
+    let text = include_str!("../cases/seed-table1.toml");
+    let case = precrash::case::from_str(text, Path::new("seed-table1.toml")).unwrap();
+    let u = precrash::estimation::Uncertainty {
+        profiles: true,
+        monte_carlo: Some((10, 1)),
+        progress: None,
+    };
+    let r = precrash::estimation::reconstruct_with(
+        &case,
+        &precrash::estimation::Settings::default(),
+        &u,
+    )
+    .unwrap();
+    assert!(!r.profiles.is_empty() && r.monte_carlo.is_some() && !r.lines_of_action.is_empty());
+    assert_eq!(
+        json::reconstruction_text(&r),
+        sorted(&json::reconstruction(&r))
+    );
+
+    let text = include_str!("../cases/forward-example.toml");
+    let case = precrash::case::from_str(text, Path::new("forward-example.toml")).unwrap();
+    let (c, source) = precrash::forward::collision(&case).unwrap();
+    assert_eq!(
+        json::forward_text(&case.name, &c, source),
+        sorted(&json::forward(&case.name, &c, source))
+    );
 }

@@ -11,7 +11,7 @@ use precrash::report;
 
 use super::config::{ConfigError, Units, opt_err};
 use super::output::{Inputs, Output, Rules};
-use super::{deliver, fail, json_text};
+use super::{deliver, fail};
 
 /// Arguments of `forward`.
 #[derive(Debug, clap::Args)]
@@ -403,7 +403,7 @@ pub fn run(args: ForwardArgs) -> ExitCode {
         );
     }
     let text = if c.json {
-        json_text(&report::json::forward(&case.name, &collision, source))
+        report::json::forward_text(&case.name, &collision, source)
     } else {
         report::text::forward_in(&case.name, &collision, source, c.units.system())
     };

@@ -10,7 +10,7 @@ use precrash::report;
 
 use super::config::{ConfigError, Units, opt_err};
 use super::output::{Inputs, Output, Rules};
-use super::{deliver, fail, json_text};
+use super::{deliver, fail};
 
 /// Arguments of `reconstruct`.
 #[derive(Debug, clap::Args)]
@@ -154,7 +154,7 @@ pub fn run(args: ReconstructArgs) -> ExitCode {
         return fail(&e.to_string());
     }
     let text = if c.json {
-        json_text(&report::json::reconstruction(&result))
+        report::json::reconstruction_text(&result)
     } else {
         report::text::reconstruction_in(&result, c.units.system())
     };
