@@ -6,8 +6,10 @@
 //! errors into located messages; `raw` mirrors the keys; `validate` checks
 //! meaning, units and shapes by section; `ranges` holds the accepted and
 //! plausible range of each kind of number; `units` the units a number may
-//! be written in (`"35 mph"`).
+//! be written in (`"35 mph"`); `builder` assembles the same keys in code
+//! ([`CaseBuilder`]) and validates them as a file's.
 
+mod builder;
 mod diagnostics;
 mod error;
 mod parse;
@@ -21,11 +23,15 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
+pub use builder::{BUILT_IN_CODE, CaseBuilder};
 pub use error::{CaseError, Location};
 pub use parse::{from_str, read, read_text};
 
 use crate::physics::RigidBody;
 pub use crate::value::Measured;
+/// A TOML value, for the keys of several forms that a [`CaseBuilder`]'s
+/// sections hold as in a file (`speed = 19.4` or `{ min, max }`).
+pub use toml::Value as TomlValue;
 
 /// The collision model a case asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -413,8 +419,13 @@ pub struct Truth {
     pub impulse: Option<Vector3<f64>>,
 }
 
-/// A validated case.
+/// A validated case: read from a file ([`read`]), from text ([`from_str`])
+/// or built in code ([`CaseBuilder`]), each through the same validation.
+/// It cannot be written as a struct literal outside this crate
+/// (`#[non_exhaustive]`), so that no case skips it; its fields stay public
+/// to read.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Case {
     /// Where it was read from (for messages).
     pub source: PathBuf,

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use super::raw::RawCase;
 use super::{Case, CaseError, diagnostics, validate};
 
 /// Reads and validates the case file at `path`.
@@ -23,7 +24,13 @@ pub fn read_text(path: &Path) -> Result<String, CaseError> {
 /// Validates case text; `path` is only used in messages and kept in the case.
 pub fn from_str(text: &str, path: &Path) -> Result<Case, CaseError> {
     let raw = diagnostics::deserialize(text, path)?;
-    let located = |key: &str| diagnostics::locate(text, key);
+    from_raw(raw, path, Some(text))
+}
+
+/// Validates the keys of a case; errors and warnings are located in `text`
+/// where the keys were read from one.
+pub(super) fn from_raw(raw: RawCase, path: &Path, text: Option<&str>) -> Result<Case, CaseError> {
+    let located = |key: &str| text.and_then(|t| diagnostics::locate(t, key));
     let (mut case, warnings) = validate::case(raw, path).map_err(|e| match &e {
         CaseError::Invalid { key, at: None, .. } => {
             let at = located(key);
