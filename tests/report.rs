@@ -421,7 +421,9 @@ fn untrustworthy_answer_is_reported_as_such() {
     assert!(html.contains("Status: MODEL REJECTED"));
     assert!(html.contains("NOT a trustworthy answer"));
     assert!(html.contains("NOT conserved"));
-    assert!(html.contains("set by --model ntb-ratio"));
+    // The case file's own model, from the case (not re-read from its text).
+    assert!(html.contains("(set by --model ntb-ratio; the case says rigid3d)"));
+    assert!(html.contains("ntb-ratio (--model; the case file says rigid3d)"));
     let sketch = svg_with_class(&html, "sketch");
     assert!(sketch.contains("S on 1 (not −S)"), "both impulses drawn");
     // The car's vertical velocity, 2317 σ off, is clipped and labelled.

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use precrash::case::{self, ModelKind};
 use precrash::report::analysis::{self, Options};
-use precrash::report::html::{self, ReportInput};
+use precrash::report::html::{self, ModelOverride, ReportInput};
 
 use super::config::{ConfigError, Units, opt_err};
 use super::fail;
@@ -111,6 +111,10 @@ pub fn run(args: ReportArgs) -> ExitCode {
         Err(e) => return fail(&e.to_string()),
     };
     super::warn(&case.warnings);
+    let model_override = c.model.map(|used| ModelOverride {
+        used,
+        case_file: case.model,
+    });
     if let Some(m) = c.model {
         case.model = m;
     }
@@ -153,7 +157,7 @@ pub fn run(args: ReportArgs) -> ExitCode {
         source_name: &source_name,
         analysis: &analysis,
         settings,
-        model_override: model_name,
+        model_override,
         command: &command,
         units: c.units.system(),
     });

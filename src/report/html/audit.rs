@@ -1,7 +1,6 @@
 //! The audit record: version, hash, command, settings and the case file.
 
 use super::doc::Doc;
-use super::summary::case_model_name;
 use super::{ReportInput, VERSION};
 
 pub(super) fn audit_section(d: &mut Doc, input: &ReportInput<'_>, hash: &str) {
@@ -26,8 +25,9 @@ pub(super) fn audit_section(d: &mut Doc, input: &ReportInput<'_>, hash: &str) {
             "model".into(),
             match input.model_override {
                 Some(m) => format!(
-                    "{m} (--model; the case file says {})",
-                    case_model_name(input)
+                    "{} (--model; the case file says {})",
+                    m.used.name(),
+                    m.case_file.name()
                 ),
                 None => format!("{} (from the case file)", r.model),
             },

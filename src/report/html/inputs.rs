@@ -136,7 +136,7 @@ pub(super) fn inputs_section(d: &mut Doc, input: &ReportInput<'_>) {
     let mut rows: Vec<Vec<String>> = vec![vec![
         "model".into(),
         match input.model_override {
-            Some(m) => format!("{m} (set by --model)"),
+            Some(m) => format!("{} (set by --model)", m.used.name()),
             None => case.model.name().to_string(),
         },
     ]];

@@ -15,7 +15,7 @@
 
 use std::fmt::Write;
 
-use crate::case::Case;
+use crate::case::{Case, ModelKind};
 use crate::estimation::Settings;
 
 use super::analysis::Analysis;
@@ -43,6 +43,15 @@ pub use super::markup::escape;
 /// The precrash version that writes the report.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
+/// `--model` over the case file's own model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelOverride {
+    /// The model the report is computed with (`--model`).
+    pub used: ModelKind,
+    /// The model the case file names.
+    pub case_file: ModelKind,
+}
+
 /// What the report is made of.
 #[derive(Debug, Clone, Copy)]
 pub struct ReportInput<'a> {
@@ -57,7 +66,7 @@ pub struct ReportInput<'a> {
     /// The solver settings.
     pub settings: &'a Settings,
     /// `--model`, where it overrode the case's model.
-    pub model_override: Option<&'a str>,
+    pub model_override: Option<ModelOverride>,
     /// The command line that makes this report again.
     pub command: &'a str,
     /// `--units`: US customary figures beside SI where `Us`.

@@ -28,8 +28,9 @@ pub(super) fn header(d: &mut Doc, input: &ReportInput<'_>, hash: &str) {
     };
     let over = match input.model_override {
         Some(m) => format!(
-            " (set by --model {m}; the case says {})",
-            case_model_name(input)
+            " (set by --model {}; the case says {})",
+            m.used.name(),
+            m.case_file.name()
         ),
         None => String::new(),
     };
@@ -42,14 +43,6 @@ pub(super) fn header(d: &mut Doc, input: &ReportInput<'_>, hash: &str) {
         ),
     );
     d.raw("</header>\n");
-}
-
-pub(super) fn case_model_name(input: &ReportInput<'_>) -> String {
-    // The case text's own `model` key, for the override note.
-    toml::from_str::<toml::Table>(input.source_text)
-        .ok()
-        .and_then(|t| t.get("model").and_then(|m| m.as_str().map(String::from)))
-        .unwrap_or_else(|| "another model".into())
 }
 
 pub(super) fn summary(d: &mut Doc, r: &Reconstruction, sys: units::System) {
