@@ -41,12 +41,16 @@
 //! - [`physics`]: frames, impulse, the forward collision models (no I/O, no fitting);
 //! - [`estimation`]: the inverse problem assembled from a case, the inner convex
 //!   solve (clarabel), the outer search (argmin), and the linearised uncertainty;
-//! - [`report`]: human tables and machine JSON built from a result.
+//! - [`report`]: human tables and machine JSON built from a result;
+//! - [`protocol`]: a simulator's protocol read, checked and pooled (`validate`,
+//!   `fit-theta`); it shares the χ² statistics (`stats`) with [`estimation`],
+//!   not the estimator itself.
 //!
 //! Sign conventions are stated once, in `docs/conventions.md`.
 #![deny(missing_docs)]
 
 pub mod case;
+pub(crate) mod csv_out;
 pub mod estimation;
 pub mod forward;
 #[doc(hidden)]
@@ -55,5 +59,6 @@ pub mod physics;
 pub mod protocol;
 pub mod report;
 pub mod rng;
+pub(crate) mod stats;
 pub mod units;
 pub mod value;

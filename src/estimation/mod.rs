@@ -33,7 +33,9 @@ pub(crate) mod profile;
 pub mod result;
 pub(crate) mod sensitivity;
 pub mod settings;
-pub(crate) mod stats;
+/// The statistics live in [`crate::stats`] (shared with `protocol`);
+/// named here too for the estimator's files that reach them as `super::stats`.
+pub(crate) use crate::stats;
 pub(crate) mod uncertainty;
 
 pub use montecarlo::{MonteCarlo, Percentiles, Sample};

@@ -13,7 +13,7 @@ use super::problem::{ParamKind, Problem, State};
 use super::settings::Settings;
 
 /// Δχ² of a 95 % interval for one parameter: the 0.95 quantile of χ²₁.
-pub const DELTA_CHI2_95: f64 = super::stats::DELTA_CHI2_1_95;
+pub const DELTA_CHI2_95: f64 = crate::stats::DELTA_CHI2_1_95;
 
 /// What is profiled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

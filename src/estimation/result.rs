@@ -11,11 +11,11 @@ use super::problem::{
 use super::profile::Profile;
 use super::sensitivity::{self, SensitivityTable};
 use super::settings::Settings;
-use super::stats;
 use super::uncertainty::{self, Linearization};
 use crate::case::Case;
 use crate::physics::runout::{self, Uncertain};
 use crate::physics::{Motion, energy, frame};
+use crate::stats;
 use crate::units;
 
 /// Whether the answer can be trusted, and if not, why.

@@ -675,7 +675,7 @@ pub fn run_row(run: &Run) -> Result<String, String> {
             None => f.extend([String::new(), String::new(), String::new()]),
         }
     }
-    Ok(crate::report::csv::line(f))
+    Ok(crate::csv_out::line(f))
 }
 
 /// A fixed object's columns (`kind{i} = fixed`, `docs/fit-theta.md`): only

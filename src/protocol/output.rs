@@ -12,7 +12,7 @@ use super::batch::Fitted;
 use super::pool::{AngleSummary, PoolSummary, Quantiles};
 use super::theta::{RunFit, Uncertain};
 use super::validate::{Check, LineOfAction, Report};
-use crate::report::csv as csv_out;
+use crate::csv_out;
 use crate::units;
 
 fn finite(x: f64) -> Option<f64> {
@@ -286,7 +286,7 @@ pub const CSV_COLUMNS: [&str; 30] = [
     "energy_complete",
 ];
 
-/// The CSV header line, with its `\n` (through [`crate::report::csv`],
+/// The CSV header line, with its `\n` (through `crate::csv_out`,
 /// the one CSV writer).
 pub fn csv_header_line() -> String {
     csv_out::line(CSV_COLUMNS)
@@ -456,7 +456,7 @@ pub fn pool_text(p: &PoolSummary) -> String {
             pm(Some(&c.azimuth), DEG, 3),
             c.elevation
                 .map_or(String::new(), |e| format!(", ψ {}°", pm(Some(&e), DEG, 3))),
-            crate::report::text::chi2(c.chi2),
+            crate::units::chi2(c.chi2),
             c.dof,
             c.p_value.map_or("–".into(), |p| format!("{p:.3}"))
         );
@@ -743,7 +743,7 @@ pub fn validate_text_in(r: &Report, sys: units::System) -> String {
 #[cfg(test)]
 mod tests {
     fn csv_number(x: f64) -> String {
-        crate::report::csv::number(Some(x))
+        crate::csv_out::number(Some(x))
     }
 
     #[test]

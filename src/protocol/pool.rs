@@ -30,7 +30,7 @@ use faer::{Mat, Par};
 use nalgebra::Matrix2;
 
 use super::theta::{RunFit, Uncertain};
-use crate::estimation::stats::chi2_p_value;
+use crate::stats::chi2_p_value;
 
 /// Values kept exactly for the quantiles before switching to a histogram.
 pub const EXACT_CAP: usize = 20_000;

@@ -15,8 +15,8 @@ use serde::Serialize;
 use super::Run;
 use super::momentum::{self, ImpulseEstimate};
 use crate::case::VelocityFrame;
-use crate::estimation::stats::chi2_p_value;
 use crate::physics::{Collision, Impulse, Motion, energy, frame, restitution};
+use crate::stats::chi2_p_value;
 
 /// A value with its linearised σ; `sigma` is `None` where it is not finite.
 /// Not [`crate::value::Measured`]: a σ that cannot be propagated is absent

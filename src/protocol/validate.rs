@@ -18,8 +18,8 @@ use super::momentum::cov_to_ntb;
 use super::theta::{self, RunFit, Uncertain};
 use super::{FittedHeading, Run, StatedRestitution};
 use crate::case::{Restitution, VelocityFrame};
-use crate::estimation::stats::{chi2_p_value, chi2_upper_quantile};
 use crate::physics::{Motion, frame, rigid3d::impulse_sign};
+use crate::stats::{chi2_p_value, chi2_upper_quantile};
 
 /// Within this many σ of the expected set: pass.
 pub const PASS_SIGMAS: f64 = 3.0;

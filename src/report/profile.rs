@@ -25,7 +25,7 @@ use crate::estimation::settings::Settings;
 /// Δχ² of the 68.27 % interval: the 0.6827 quantile of χ²₁ (one σ).
 pub const DELTA_68: f64 = 1.0;
 /// Δχ² of the 95 % interval: the 0.95 quantile of χ²₁ (1.95996²).
-pub const DELTA_95: f64 = crate::estimation::stats::DELTA_CHI2_1_95;
+pub const DELTA_95: f64 = crate::stats::DELTA_CHI2_1_95;
 
 /// The profile's grids.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,6 +1,8 @@
 //! The χ² distribution's upper tail and quantiles, by the `statrs` crate
 //! (its regularised incomplete gamma function), for the fits' p-values and
-//! the profiles' Δχ² levels.
+//! the profiles' Δχ² levels: shared by the estimator ([`crate::estimation`])
+//! and the protocol checks ([`crate::protocol`]), so that neither depends on
+//! the other for them.
 //!
 //! A χ² that is not finite (NaN from a failed evaluation, or ∞) has no
 //! p-value: [`chi2_p_value`] returns `None`, as for zero degrees of freedom.
