@@ -277,6 +277,60 @@ pub struct Vehicle {
     pub length: Option<f64>,
     /// Overall width of the outline (m), where given; as `length`.
     pub width: Option<f64>,
+    /// Wheelbase, track, CG position and wheel states, where given: what
+    /// the post-impact trajectory needs (`docs/trajectory.md`).
+    pub chassis: Option<Chassis>,
+    /// The surveyed rest position, where given (`[vehicles.rest]`).
+    pub rest: Option<Rest>,
+}
+
+/// The geometry and post-impact wheel states of a vehicle for its
+/// trajectory to rest (`docs/case-format.md`, "Trajectory to rest").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chassis {
+    /// Wheelbase L (m).
+    pub wheelbase: f64,
+    /// Track t (m), front and rear.
+    pub track: f64,
+    /// Distance a from the CG to the front axle (m), `0 < a < L`.
+    pub cg_to_front_axle: f64,
+    /// Whether `cg_to_front_axle` was defaulted to L/2 (a note says so).
+    pub cg_defaulted: bool,
+    /// CG height (m), where given: load transfer on.
+    pub cg_height: Option<f64>,
+    /// Each wheel's state after the impact (front left, front right, rear
+    /// left, rear right), where given.
+    pub wheels: Option<[crate::physics::trajectory::WheelState; 4]>,
+}
+
+/// `[vehicles.rest]`: where the vehicle came to rest (ground frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rest {
+    /// CG x (m) with the survey's σ.
+    pub x: Measured,
+    /// CG y (m) with the survey's σ.
+    pub y: Measured,
+    /// Heading at rest (rad, as written; compared modulo 2π) with its σ, where given.
+    pub heading: Option<Measured>,
+    /// The trajectory model's own σ of a rest position (m), added in quadrature.
+    pub model_sigma_position: f64,
+    /// The trajectory model's own σ of a rest heading (rad), added in quadrature.
+    pub model_sigma_heading: f64,
+}
+
+/// Default model-error σ of a rest position (m): `docs/trajectory.md`,
+/// "Rest positions in the fit".
+pub const REST_MODEL_SIGMA_POSITION: f64 = 0.5;
+/// Default model-error σ of a rest heading (degrees).
+pub const REST_MODEL_SIGMA_HEADING_DEG: f64 = 5.0;
+
+/// `[scene]`: the point of impact and the tyre–road friction.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Scene {
+    /// The point of impact O (m, ground frame), where given.
+    pub point_of_impact: Option<[f64; 2]>,
+    /// Tyre–road friction μ (σ 0 where exact), where given.
+    pub friction: Option<Measured>,
 }
 
 /// `contact = { min = [x, y, z], max = [x, y, z] }`: a box in the body frame
@@ -436,6 +490,8 @@ pub struct Case {
     pub priors: Priors,
     /// `[protocol]`: what a simulator states, recorded but not fitted.
     pub protocol: Protocol,
+    /// `[scene]`: point of impact and tyre–road friction.
+    pub scene: Scene,
     /// Values that are possible but unusual (outside the plausible ranges
     /// of `docs/case-format.md`), each naming the file and the key; shown
     /// when the case is loaded.

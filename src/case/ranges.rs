@@ -178,6 +178,27 @@ pub(crate) const WIDTH: Range = Range::above("a width", "m", 0.0, 20.0).usual(0.
 /// The face of a fixed object, for the sketch: a pole of 0.1 m to a wall.
 pub(crate) const FACE_WIDTH: Range =
     Range::above("the width of a fixed object's face", "m", 0.0, 1000.0).usual(0.05, 100.0);
+/// Wheelbase: a small city car (~2 m) to a long rigid truck (~7 m).
+pub(crate) const WHEELBASE: Range = Range::above("a wheelbase", "m", 0.0, 30.0).usual(1.0, 8.0);
+/// Track width, front and rear.
+pub(crate) const TRACK: Range = Range::above("a track width", "m", 0.0, 5.0).usual(0.5, 2.6);
+/// CG to front axle, along the wheelbase.
+pub(crate) const CG_TO_FRONT: Range =
+    Range::above("a distance from the CG to the front axle", "m", 0.0, 30.0).usual(0.3, 6.0);
+/// CG height above the road.
+pub(crate) const CG_HEIGHT: Range = Range::above("a CG height", "m", 0.0, 5.0).usual(0.2, 2.5);
+/// Steer angle of a wheel (|δ| < 90°).
+pub(crate) const STEER: Range =
+    Range::open("a steer angle", "degrees", -90.0, 90.0).usual(-45.0, 45.0);
+/// Ground-frame coordinate of a scene point (rest position, point of impact).
+pub(crate) const SCENE_COORDINATE: Range =
+    Range::closed("a scene coordinate", "m", -1e5, 1e5).usual(-2000.0, 2000.0);
+/// Model-error σ of a rest position.
+pub(crate) const REST_MODEL_POSITION: Range =
+    Range::above("a model-error σ of a rest position", "m", 0.0, 100.0).usual(0.05, 5.0);
+/// Model-error σ of a rest heading.
+pub(crate) const REST_MODEL_HEADING: Range =
+    Range::above("a model-error σ of a rest heading", "degrees", 0.0, 180.0).usual(0.5, 45.0);
 
 #[cfg(test)]
 mod tests {

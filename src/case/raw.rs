@@ -37,6 +37,41 @@ pub struct RawCase {
     /// Exactly two vehicles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vehicles: Option<Vec<RawVehicle>>,
+    /// The scene in the ground frame: point of impact and tyre–road
+    /// friction, for the post-impact trajectories (`docs/trajectory.md`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scene: Option<RawScene>,
+}
+
+/// `[scene]`: what the post-impact trajectories to rest need of the road.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScene {
+    /// `[x, y]`, m, ground frame: the point of impact O (the contact point).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point_of_impact: Option<Vec<Value>>,
+    /// Tyre–road friction coefficient μ: a number or `{ value, sigma }`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<Value>,
+}
+
+/// `[vehicles.rest]`: the surveyed rest position.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRest {
+    /// `[x, y]`, m, ground frame: the CG at rest.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec<Value>>,
+    /// m: one σ for both coordinates or `[σx, σy]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_sigma: Option<Value>,
+    /// Degrees: `{ value, sigma }`, the heading at rest.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading: Option<Value>,
+    /// The trajectory model's own error, added in quadrature:
+    /// `{ position = m, heading = deg }`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_sigma: Option<Value>,
 }
 
 /// `[truth]`.
@@ -180,6 +215,25 @@ pub struct RawVehicle {
     /// Overall width, m (> 0) or a string with a unit, for the report's sketch.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub width: Option<Value>,
+    /// Wheelbase, m (> 0), for the post-impact trajectory.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheelbase: Option<Value>,
+    /// Track width, m (> 0), front and rear, for the post-impact trajectory.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track: Option<Value>,
+    /// Distance from the CG to the front axle, m (0 < a < wheelbase).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cg_to_front_axle: Option<Value>,
+    /// CG height above the road, m (> 0): switches on load transfer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cg_height: Option<Value>,
+    /// The wheels' states after the impact: one for all wheels, or four
+    /// (front left, front right, rear left, rear right).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheels: Option<Value>,
+    /// The surveyed rest position.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest: Option<RawRest>,
 }
 
 /// `[vehicles.after]`.
@@ -269,6 +323,8 @@ pub fn keys_at(path: &[&str]) -> Option<&'static [&'static str]> {
         ["vehicles", "after"] => fields::<RawAfter>(),
         ["vehicles", "runout"] => fields::<RawRunout>(),
         ["vehicles", "edr"] => fields::<RawEdr>(),
+        ["vehicles", "rest"] => fields::<RawRest>(),
+        ["scene"] => fields::<RawScene>(),
         _ => return None,
     })
 }
@@ -285,7 +341,7 @@ const TABLE: &str = "a table";
 pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
     let whole = match path {
         ["name" | "description" | "model"] => STRING,
-        ["truth" | "protocol" | "impact" | "priors"] => TABLE,
+        ["truth" | "protocol" | "impact" | "priors" | "scene"] => TABLE,
         ["vehicles"] if element => return Some("a [[vehicles]] table"),
         ["vehicles"] => "an array of [[vehicles]] tables",
         ["truth", "speeds" | "headings" | "impulse"] => NUMBERS,
@@ -296,12 +352,14 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["impact", "ratio"] => STRING,
         ["vehicles", "label"] => STRING,
         ["vehicles", "inertia"] => "an array",
-        ["vehicles", "after" | "runout" | "edr"] => TABLE,
+        ["vehicles", "after" | "runout" | "edr" | "rest"] => TABLE,
         ["vehicles", "frame"] => STRING,
         ["vehicles", "after", "frame" | "angular_velocity_frame"] => STRING,
         ["vehicles", "edr", "frame"] => STRING,
         ["vehicles", "after", "angular_velocity"] => NUMBERS,
         ["vehicles", "edr", "position"] => NUMBERS,
+        ["vehicles", "rest", "position"] => NUMBERS,
+        ["scene", "point_of_impact"] => NUMBERS,
         _ => return None,
     };
     // The elements of an array of numbers may be strings with units: they
@@ -353,7 +411,7 @@ mod tests {
         );
         let vehicle = keys_at(&["vehicles"]).unwrap();
         assert!(vehicle.contains(&"mass") && vehicle.contains(&"runout"));
-        assert_eq!(vehicle.len(), 16);
+        assert_eq!(vehicle.len(), 22);
         assert_eq!(keys_at(&["vehicles", "mass"]), None);
     }
 

@@ -116,6 +116,9 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
             width: v.width.map(Value::Float),
             ..RawVehicle::default()
         });
+        if let (Some(c), Some(raw)) = (&v.chassis, vehicles.last_mut()) {
+            write_chassis(raw, c);
+        }
     }
     let impulse = opts.impulse_sigma.map(|s| {
         table(&[
@@ -170,7 +173,62 @@ pub fn synthetic_case(case: &Case, collision: &Collision, opts: &SyntheticOption
             ..Default::default()
         }),
         vehicles: Some(vehicles),
+        scene: write_scene(&case.scene),
     }
+}
+
+/// The trajectory keys of a vehicle, as read (`docs/case-format.md`,
+/// "Trajectory to rest").
+fn write_chassis(raw: &mut RawVehicle, c: &super::Chassis) {
+    use crate::physics::trajectory::WheelMode;
+    raw.wheelbase = Some(Value::Float(c.wheelbase));
+    raw.track = Some(Value::Float(c.track));
+    if !c.cg_defaulted {
+        raw.cg_to_front_axle = Some(Value::Float(c.cg_to_front_axle));
+    }
+    raw.cg_height = c.cg_height.map(Value::Float);
+    raw.wheels = c.wheels.map(|w| {
+        let one = |s: &crate::physics::trajectory::WheelState| -> Value {
+            let mut t = toml::Table::new();
+            let state = match s.mode() {
+                WheelMode::Rolling => "rolling",
+                WheelMode::Locked => "locked",
+                WheelMode::Braked { share } => {
+                    t.insert("share".into(), Value::Float(share));
+                    "braked"
+                }
+            };
+            t.insert("state".into(), Value::String(state.into()));
+            if s.steer() != 0.0 {
+                t.insert("steer".into(), Value::Float(tidy_deg(s.steer())));
+            }
+            Value::Table(t)
+        };
+        if w.iter().all(|x| *x == w[0]) {
+            one(&w[0])
+        } else {
+            Value::Array(w.iter().map(one).collect())
+        }
+    });
+}
+
+/// `[scene]` as read, where given.
+fn write_scene(s: &super::Scene) -> Option<super::raw::RawScene> {
+    if s.point_of_impact.is_none() && s.friction.is_none() {
+        return None;
+    }
+    Some(super::raw::RawScene {
+        point_of_impact: s
+            .point_of_impact
+            .map(|p| p.iter().map(|x| Value::Float(*x)).collect()),
+        friction: s.friction.map(|f| {
+            if f.sigma > 0.0 {
+                table(&[("value", f.value), ("sigma", f.sigma)])
+            } else {
+                Value::Float(f.value)
+            }
+        }),
+    })
 }
 
 /// A kind of scene or recorder evidence a synthetic case can carry

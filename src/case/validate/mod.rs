@@ -4,6 +4,7 @@
 
 mod forms;
 mod impact;
+mod trajectory;
 mod vehicle;
 
 use std::cell::RefCell;
@@ -368,6 +369,8 @@ impl Validator<'_> {
         let priors = self.priors(raw.priors.unwrap_or_default(), &impact)?;
         let truth = self.truth(raw.truth.unwrap_or_default())?;
         let protocol = self.protocol(raw.protocol.unwrap_or_default())?;
+        let scene = self.scene(raw.scene.unwrap_or_default())?;
+        self.rest_rules(&vehicles, &scene)?;
         let case = Case {
             source: self.file.to_path_buf(),
             name,
@@ -379,6 +382,7 @@ impl Validator<'_> {
             uncertain,
             priors,
             protocol,
+            scene,
             warnings: Vec::new(),
         };
         match case.planar_data_error() {

@@ -40,6 +40,12 @@ impl Validator<'_> {
             ("ees", v.ees.is_some()),
             ("deformation_energy", v.deformation_energy.is_some()),
             ("length", v.length.is_some()),
+            ("wheelbase", v.wheelbase.is_some()),
+            ("track", v.track.is_some()),
+            ("cg_to_front_axle", v.cg_to_front_axle.is_some()),
+            ("cg_height", v.cg_height.is_some()),
+            ("wheels", v.wheels.is_some()),
+            ("rest", v.rest.is_some()),
         ];
         if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
             let why = match *key {
@@ -47,9 +53,8 @@ impl Validator<'_> {
                     "the contact point of a fixed object is on the vehicle only (give it there)"
                 }
                 "heading" => "a fixed object's orientation is its face's normal, [impact] normal",
-                "after" | "runout" | "departure" | "edr" | "ees" | "deformation_energy" => {
-                    "a fixed object does not move; give the evidence on the vehicle"
-                }
+                "after" | "runout" | "departure" | "edr" | "ees" | "deformation_energy"
+                | "rest" => "a fixed object does not move; give the evidence on the vehicle",
                 _ => "a fixed object is immovable: it has no mass, inertia or speed to give",
             };
             return Err(self.err(
@@ -67,6 +72,8 @@ impl Validator<'_> {
             after: None,
             evidence: Evidence::default(),
             contact_bounds: None,
+            chassis: None,
+            rest: None,
             length: None,
             width: v
                 .width
@@ -118,6 +125,7 @@ impl Validator<'_> {
                 ));
             }
         }
+        let chassis = self.chassis(&v, i)?;
         let label = self.required(v.label, &k("label"), "a string naming the vehicle")?;
         let positive_input = |x: Option<f64>,
                               input: &Input,
@@ -250,6 +258,10 @@ impl Validator<'_> {
             }
             None => (None, None),
         };
+        let rest = match v.rest {
+            Some(r) => Some(self.rest(r, &k("rest"))?),
+            None => None,
+        };
         let after = match v.after {
             Some(a) => Some(self.after(a, &k("after"))?),
             None => None,
@@ -339,6 +351,8 @@ impl Validator<'_> {
             after,
             evidence,
             contact_bounds,
+            chassis,
+            rest,
             length: v
                 .length
                 .map(|x| {
