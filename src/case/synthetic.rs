@@ -246,6 +246,9 @@ pub enum EvidenceKind {
     /// Energy-equivalent speed of both vehicles (the dissipated energy split
     /// evenly; all of it to the vehicle where the other is fixed).
     Ees,
+    /// Rest position and heading from the post-impact trajectory
+    /// (`docs/trajectory.md`), written by [`add_rest`].
+    Rest,
 }
 
 impl EvidenceKind {
@@ -257,16 +260,18 @@ impl EvidenceKind {
             EvidenceKind::Departure => "departure",
             EvidenceKind::Edr => "edr",
             EvidenceKind::Ees => "ees",
+            EvidenceKind::Rest => "rest",
         }
     }
 
     /// Every kind, in command-line order.
-    pub const ALL: [EvidenceKind; 5] = [
+    pub const ALL: [EvidenceKind; 6] = [
         EvidenceKind::Runout,
         EvidenceKind::Rotation,
         EvidenceKind::Departure,
         EvidenceKind::Edr,
         EvidenceKind::Ees,
+        EvidenceKind::Rest,
     ];
 }
 
@@ -397,4 +402,105 @@ pub fn add_evidence(raw: &mut RawCase, collision: &Collision, opts: &EvidenceOpt
             }
         ));
     }
+}
+
+/// σ of a surveyed rest position written by [`add_rest`] (m): a total
+/// station or drone survey of the CG's place, centimetres.
+pub const REST_SURVEY_SIGMA: f64 = 0.05;
+/// σ of a surveyed rest heading written by [`add_rest`] (degrees).
+pub const REST_SURVEY_SIGMA_HEADING_DEG: f64 = 1.0;
+
+/// Adds `[vehicles.rest]` to every vehicle of the synthetic case `raw`
+/// whose forward `case` has the trajectory keys, from the trajectory to
+/// rest simulated from the true post-impact state of `collision`
+/// (`docs/trajectory.md`): CG at separation `O − R(h) r`, the post-impact
+/// CG velocity and yaw rate, the wheels' states and `[scene] friction`'s
+/// value. The survey σ written is [`REST_SURVEY_SIGMA`] and
+/// [`REST_SURVEY_SIGMA_HEADING_DEG`]; with noise, each value is drawn with
+/// the σ the fit will use (survey and default model error in quadrature),
+/// and the friction prior's value with its σ. Errors name what the forward
+/// case lacks.
+pub fn add_rest(
+    raw: &mut RawCase,
+    case: &Case,
+    collision: &Collision,
+    opts: &EvidenceOptions,
+) -> Result<(), String> {
+    use crate::estimation::rest_model;
+    let mut rng = SplitMix64::new(opts.seed ^ 0x5eed_4e57_0000_0013);
+    let mut noisy = |x: f64, s: f64| if opts.noise { x + s * rng.normal() } else { x };
+    let Some(poi) = case.scene.point_of_impact else {
+        return Err("--evidence rest needs [scene] point_of_impact in the forward case".into());
+    };
+    let Some(mu) = case.scene.friction else {
+        return Err("--evidence rest needs [scene] friction in the forward case".into());
+    };
+    let after = collision.after();
+    let sx = REST_SURVEY_SIGMA.hypot(super::REST_MODEL_SIGMA_POSITION);
+    let sh = REST_SURVEY_SIGMA_HEADING_DEG.hypot(super::REST_MODEL_SIGMA_HEADING_DEG);
+    let vehicles = raw
+        .vehicles
+        .as_mut()
+        .expect("a synthetic case has vehicles");
+    let mut written = 0;
+    for (i, v) in vehicles.iter_mut().enumerate() {
+        let body = &collision.bodies[i];
+        if body.fixed {
+            continue;
+        }
+        let source = &case.vehicles[i];
+        let Some(chassis) = source.chassis.filter(|c| c.wheels.is_some()) else {
+            return Err(format!(
+                "--evidence rest needs vehicles[{i}].wheelbase, track and wheels in the forward case"
+            ));
+        };
+        let Some(w) = after[i].angular_velocity else {
+            return Err(format!(
+                "--evidence rest needs vehicles[{i}].contact in the forward case (the post-impact yaw rate)"
+            ));
+        };
+        let model = rest_model(chassis, poi);
+        let h = collision.before[i].heading;
+        let m = &after[i];
+        let pose = model.pose(body, h, [m.velocity.x, m.velocity.y, w.z, mu.value]);
+        if !pose.iter().all(|x| x.is_finite()) {
+            return Err(format!(
+                "vehicles[{i}]: the trajectory to rest did not end at rest within the model's time limit"
+            ));
+        }
+        let heading = crate::units::normalize_deg(noisy(tidy_deg(pose[2]), sh));
+        v.rest = Some(super::raw::RawRest {
+            position: Some(vec![
+                Value::Float(noisy(pose[0], sx)),
+                Value::Float(noisy(pose[1], sx)),
+            ]),
+            position_sigma: Some(Value::Float(REST_SURVEY_SIGMA)),
+            heading: Some(table(&[
+                ("value", heading),
+                ("sigma", REST_SURVEY_SIGMA_HEADING_DEG),
+            ])),
+            model_sigma: None,
+        });
+        v.runout = None;
+        written += 1;
+    }
+    if mu.sigma > 0.0
+        && let Some(scene) = raw.scene.as_mut()
+    {
+        scene.friction = Some(table(&[
+            ("value", noisy(mu.value, mu.sigma)),
+            ("sigma", mu.sigma),
+        ]));
+    }
+    if let Some(d) = raw.description.as_mut() {
+        d.push_str(&format!(
+            " Rest positions of {written} vehicle(s) from the trajectory model (survey σ {REST_SURVEY_SIGMA} m, {REST_SURVEY_SIGMA_HEADING_DEG}°; {}).",
+            if opts.noise {
+                "with noise at the survey and model σ in quadrature"
+            } else {
+                "exact"
+            }
+        ));
+    }
+    Ok(())
 }

@@ -50,7 +50,7 @@ pub struct ForwardArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     seed: u64,
     /// With --write-case: also write scene and recorder evidence computed from
-    /// the truth, a comma-separated list of runout, rotation, departure, edr, ees
+    /// the truth, a comma-separated list of runout, rotation, departure, edr, ees, rest
     /// (docs/evidence.md); noisy when --noise > 0.
     #[arg(long, value_name = "KINDS")]
     evidence: Option<String>,
@@ -141,6 +141,12 @@ fn evidence_arg(s: &str) -> Result<Vec<EvidenceKind>, ConfigError> {
         if !kinds.contains(kind) {
             kinds.push(*kind);
         }
+    }
+    if kinds.contains(&EvidenceKind::Rest) && kinds.contains(&EvidenceKind::Runout) {
+        return Err(opt_err(
+            "--evidence",
+            "rest and runout describe the same path to rest (the fit would count it twice): expected one of them",
+        ));
     }
     if kinds.contains(&EvidenceKind::Rotation) && !kinds.contains(&EvidenceKind::Runout) {
         return Err(opt_err(
@@ -424,6 +430,12 @@ pub fn run(args: ForwardArgs) -> ExitCode {
         let mut raw = case::synthetic::synthetic_case(&case, &collision, opts);
         if let Some(ev) = &c.evidence {
             case::synthetic::add_evidence(&mut raw, &collision, ev);
+            if ev.kinds.contains(&EvidenceKind::Rest)
+                && let Err(e) = case::synthetic::add_rest(&mut raw, &case, &collision, ev)
+            {
+                say!("precrash: {e}");
+                return ExitCode::from(2);
+            }
         }
         if let (Some(e), Some(impact)) = (&c.restitution, raw.impact.as_mut()) {
             impact.restitution = Some(e.clone());

@@ -11,6 +11,8 @@
 //! gradients follow from [`InnerMaps`] without further forward evaluations:
 //! what each Gauss–Newton step of the inner block needs.
 
+use std::cell::RefCell;
+
 use nalgebra::DVector;
 
 use super::problem::{DEPARTURE_SPEED_FLOOR, Observable, Problem, departure_prediction, wrap};
@@ -83,9 +85,43 @@ pub struct InnerMaps {
     impulse: Option<[Affine; 3]>,
     /// Measured rotation the model does not predict (J).
     unpredicted: f64,
+    /// The tyre–road friction μ of the trajectories to rest (NaN where none).
+    friction: Affine,
+    /// Each vehicle's trajectory to rest with the body and heading at these
+    /// outer parameters, and its last evaluation (the x, y and heading rows
+    /// share one set of runs).
+    rest: [Option<RestMaps>; 2],
 }
 
-const N: usize = 3 * 3 * 2 + 2 + 2 + 3;
+/// One vehicle's trajectory to rest at fixed outer parameters.
+#[derive(Debug, Clone)]
+struct RestMaps {
+    model: super::rest::RestModel,
+    body: crate::physics::RigidBody,
+    heading: f64,
+    last: RefCell<Option<([f64; 4], super::rest::RestJacobian)>>,
+    /// The last value-only evaluation.
+    last_value: RefCell<Option<([f64; 4], [f64; 3])>>,
+}
+
+impl RestMaps {
+    /// Pose and Jacobian over `(v'_x, v'_y, ω'_z, μ)` at `input`, from the
+    /// last evaluation where it is the same point.
+    fn at(&self, input: [f64; 4]) -> super::rest::RestJacobian {
+        if let Some((x, r)) = &*self.last.borrow()
+            && *x == input
+        {
+            return *r;
+        }
+        let r = self
+            .model
+            .pose_and_jacobian(&self.body, self.heading, input);
+        *self.last.borrow_mut() = Some((input, r));
+        r
+    }
+}
+
+const N: usize = 3 * 3 * 2 + 2 + 2 + 3 + 1;
 
 impl InnerMaps {
     /// The maps at outer parameters `outer`, from `k + 1` forward evaluations.
@@ -109,6 +145,7 @@ impl InnerMaps {
             }
             let s2 = o.frame.to_ntb(&o.received[1]);
             x[22..25].copy_from_slice(s2.as_slice());
+            x[25] = s.road_friction;
             x
         });
         let rows: Vec<Affine> = rows.into_iter().map(|(g, c)| Affine { g, c }).collect();
@@ -128,12 +165,76 @@ impl InnerMaps {
         let impulse = p
             .cartesian
             .then(|| [rows[22].clone(), rows[23].clone(), rows[24].clone()]);
+        let rest = std::array::from_fn(|i| {
+            p.rest_models[i].as_ref().map(|m| RestMaps {
+                model: m.clone(),
+                body: s.bodies[i],
+                heading: s.headings[i],
+                last: RefCell::new(None),
+                last_value: RefCell::new(None),
+            })
+        });
         Self {
             vehicles: [vehicle(0), vehicle(1)],
             closing,
             impulse,
             unpredicted: p.unpredicted_rotation,
+            friction: rows[25].clone(),
+            rest,
         }
+    }
+
+    /// The value alone of a measurement's prediction that is not affine in
+    /// the inner block (the line search needs no gradient): for a rest
+    /// pose one real run instead of the dual ones; `None` for an affine one.
+    pub fn nonlinear_value(&self, o: Observable, measured: f64, q: &DVector<f64>) -> Option<f64> {
+        if let Observable::Rest { vehicle, axis } = o {
+            let r = self.rest[vehicle].as_ref()?;
+            let m = &self.vehicles[vehicle];
+            let input = [&m.post[0], &m.post[1], &m.rates[2], &self.friction].map(|a| a.at(q));
+            if let Some((x, (pose, _))) = &*r.last.borrow()
+                && *x == input
+            {
+                return Some(super::problem::rest_prediction(*pose, axis, measured));
+            }
+            if let Some((x, pose)) = &*r.last_value.borrow()
+                && *x == input
+            {
+                return Some(super::problem::rest_prediction(*pose, axis, measured));
+            }
+            let pose = r.model.pose(&r.body, r.heading, input);
+            *r.last_value.borrow_mut() = Some((input, pose));
+            return Some(super::problem::rest_prediction(pose, axis, measured));
+        }
+        self.nonlinear(o, measured, q).map(|v| v.0)
+    }
+
+    /// Start rows for the cold start of the inner block where rest poses
+    /// are measured: the post-impact `(v'_x, v'_y, ω'_z)` of the
+    /// straight-line run-out formula ([`super::rest::RestModel::runout_start`]),
+    /// each as a loose pseudo-measurement `(g, c, value, σ)` of its affine
+    /// map (σ half the speed plus 1 m/s, and 1 rad/s plus half the yaw
+    /// rate): it only places the start, the Gauss–Newton steps that follow
+    /// fit the simulated rest poses themselves.
+    pub fn rest_start_rows(&self, q: &DVector<f64>) -> Vec<(DVector<f64>, f64, f64, f64)> {
+        let mut rows = Vec::new();
+        for (i, r) in self.rest.iter().enumerate() {
+            let Some(r) = r else { continue };
+            let mu = self.friction.at(q);
+            let start = r.model.runout_start(&r.body, r.heading, mu);
+            let speed = start[0].hypot(start[1]);
+            let m = &self.vehicles[i];
+            for (a, value, sigma) in [
+                (&m.post[0], start[0], 0.5 * speed + 1.0),
+                (&m.post[1], start[1], 0.5 * speed + 1.0),
+                (&m.rates[2], start[2], 0.5 * start[2].abs() + 1.0),
+            ] {
+                if value.is_finite() && a.c.is_finite() {
+                    rows.push((a.g.clone(), a.c, value, sigma));
+                }
+            }
+        }
+        rows
     }
 
     /// Kinetic energy before minus after (J) and its gradient, the
@@ -209,6 +310,25 @@ impl InnerMaps {
                 (value, g)
             }
             Observable::HorizontalSpeed { vehicle } => horizontal(vehicle),
+            // The simulated rest pose (`super::rest`): its Jacobian over
+            // (v'_x, v'_y, ω'_z, μ) from the dual runs, chained with those
+            // four affine maps; the heading on the branch nearest the
+            // measurement (the wrap adds whole turns: same gradient).
+            Observable::Rest { vehicle, axis } => {
+                let r = self.rest[vehicle].as_ref()?;
+                let m = &self.vehicles[vehicle];
+                let maps = [&m.post[0], &m.post[1], &m.rates[2], &self.friction];
+                let input = maps.map(|a| a.at(q));
+                let (pose, jac) = r.at(input);
+                let value = super::problem::rest_prediction(pose, axis, measured);
+                let mut g = DVector::zeros(q.len());
+                for (k, a) in maps.iter().enumerate() {
+                    if jac[axis][k] != 0.0 {
+                        g.axpy(jac[axis][k], &a.g, 1.0);
+                    }
+                }
+                (value, g)
+            }
             // Σ ½ m (|u|² − |v|²) − Σ ½ J ω², pre-impact rotation zero; used
             // only where every rate is predicted (both contact points).
             // (Assembled only where every rate is predicted: nothing unpredicted.)

@@ -272,6 +272,16 @@ impl OuterCost<'_> {
             }
             (pred, a_lin, c_lin)
         };
+        // Predictions alone, for the line search.
+        let predict = |q: &DVector<f64>| -> DVector<f64> {
+            let mut pred = a * q + c;
+            for (r, m) in p.measurements.iter().enumerate() {
+                if let Some(v) = maps.nonlinear_value(m.observable, m.value, q) {
+                    pred[r] = v;
+                }
+            }
+            pred
+        };
         let chi2_of = |pred: &DVector<f64>| -> f64 {
             let chi2 = (pred - &self.y).component_div(&self.sigma).norm_squared();
             if chi2.is_finite() {
@@ -282,17 +292,35 @@ impl OuterCost<'_> {
         };
         // Start: the affine rows plus a weak pull to the nominal point.
         let (q_nom, spread) = self.nominal(outer);
+        // Where rest poses are measured, the straight-line run-out formula
+        // places the start (`evidence::InnerMaps::rest_start_rows`).
+        let start_rows = maps.rest_start_rows(&q_nom);
         let n = a.nrows();
-        let mut a_aug = DMatrix::zeros(n + k, k);
+        let ns = start_rows.len();
+        let mut a_aug = DMatrix::zeros(n + ns + k, k);
         a_aug.view_mut((0, 0), (n, k)).copy_from(a);
-        a_aug.view_mut((n, 0), (k, k)).fill_with_identity();
-        let mut c_aug = DVector::zeros(n + k);
+        a_aug.view_mut((n + ns, 0), (k, k)).fill_with_identity();
+        let mut c_aug = DVector::zeros(n + ns + k);
         c_aug.rows_mut(0, n).copy_from(c);
-        let y_aug =
-            DVector::from_iterator(n + k, self.y.iter().copied().chain(q_nom.iter().copied()));
+        for (j, (g, c0, _, _)) in start_rows.iter().enumerate() {
+            a_aug.set_row(n + j, &g.transpose());
+            c_aug[n + j] = *c0;
+        }
+        let y_aug = DVector::from_iterator(
+            n + ns + k,
+            self.y
+                .iter()
+                .copied()
+                .chain(start_rows.iter().map(|r| r.2))
+                .chain(q_nom.iter().copied()),
+        );
         let s_aug = DVector::from_iterator(
-            n + k,
-            self.sigma.iter().copied().chain(spread.iter().copied()),
+            n + ns + k,
+            self.sigma
+                .iter()
+                .copied()
+                .chain(start_rows.iter().map(|r| r.3))
+                .chain(spread.iter().copied()),
         );
         let from_rest = start.is_some();
         let warm = start.or_else(|| {
@@ -385,8 +413,7 @@ impl OuterCost<'_> {
             let feasible = |e: f64, q: &DVector<f64>| e >= -tol(q);
             for _ in 0..30 {
                 let q = &sol.q + &dq * t;
-                let lin = linearise(&q);
-                let c2 = chi2_of(&lin.0);
+                let c2 = chi2_of(&predict(&q));
                 let e2 = balance(&q);
                 let ok = if feasible(e0, &sol.q) {
                     feasible(e2, &q) && c2 <= chi2
@@ -394,6 +421,7 @@ impl OuterCost<'_> {
                     e2 > e0
                 };
                 if ok {
+                    let lin = linearise(&q);
                     accepted = Some((q, c2, lin));
                     break;
                 }

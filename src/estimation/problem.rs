@@ -56,6 +56,10 @@ pub enum ParamKind {
     /// S ([`super::model::line_basis`]); with [`LineForm::Yaw`], k = 0 is
     /// `L_z`.
     AngularImpulse(usize, usize),
+    /// The tyre–road friction coefficient μ of the trajectories to rest
+    /// (`[scene] friction`), an uncertain input with its prior
+    /// (`docs/trajectory.md`, "Rest positions in the fit").
+    RoadFriction,
 }
 
 impl ParamKind {
@@ -73,6 +77,7 @@ impl ParamKind {
             ParamKind::Normal => (180.0 / std::f64::consts::PI, "deg"),
             ParamKind::Deceleration(_) => (1.0, "m/s²"),
             ParamKind::AngularImpulse(..) => (1.0, "N·m·s"),
+            ParamKind::RoadFriction => (1.0, "–"),
         }
     }
 }
@@ -116,6 +121,8 @@ pub struct State {
     /// The angular-impulse unknowns of each vehicle's line of action
     /// ([`ParamKind::AngularImpulse`]; N·m·s); 0 where unused.
     pub angular_impulses: [[f64; 2]; 2],
+    /// Tyre–road friction μ of the trajectories to rest; NaN where none.
+    pub road_friction: f64,
 }
 
 /// A vehicle's fitted line of action at a state ([`Problem::fitted_line`]).
@@ -225,6 +232,7 @@ impl State {
             ParamKind::Normal => self.normal.unwrap_or(f64::NAN),
             ParamKind::Deceleration(i) => self.decelerations[i],
             ParamKind::AngularImpulse(i, k) => self.angular_impulses[i][k],
+            ParamKind::RoadFriction => self.road_friction,
         }
     }
 
@@ -257,6 +265,7 @@ impl State {
             }
             ParamKind::Deceleration(i) => self.decelerations[i] = v,
             ParamKind::AngularImpulse(i, k) => self.angular_impulses[i][k] = v,
+            ParamKind::RoadFriction => self.road_friction = v,
         }
     }
 
@@ -345,6 +354,16 @@ pub enum Observable {
         /// Vehicle index.
         vehicle: usize,
     },
+    /// Vehicle i's rest pose from the post-impact trajectory
+    /// (`docs/trajectory.md`): CG `x` (axis 0) or `y` (axis 1) in m, ground
+    /// frame, or the heading (axis 2, rad), predicted on the branch (whole
+    /// turns) nearest the measurement. Not affine: Gauss–Newton rows.
+    Rest {
+        /// Vehicle index.
+        vehicle: usize,
+        /// 0 x, 1 y, 2 heading.
+        axis: usize,
+    },
 }
 
 impl Observable {
@@ -361,6 +380,7 @@ impl Observable {
                 | Observable::EnergyDissipated
                 | Observable::Restitution
                 | Observable::HorizontalSpeed { .. }
+                | Observable::Rest { .. }
         )
     }
     /// The SI unit of the measured value ("–" for a pure number).
@@ -375,6 +395,13 @@ impl Observable {
             Observable::RunoutDistance { .. } => "m",
             Observable::RotationToRest { .. } | Observable::Departure { .. } => "rad",
             Observable::EnergyDissipated => "J",
+            Observable::Rest { axis, .. } => {
+                if *axis < 2 {
+                    "m"
+                } else {
+                    "rad"
+                }
+            }
             Observable::Prior(k) => match k.display_unit().1 {
                 "deg" => "rad",
                 u => u,
@@ -516,6 +543,9 @@ pub struct Problem {
     /// plan view for the planar model), where given and its Δv rows are used:
     /// the Δv is then predicted at that point (`docs/evidence.md`).
     pub edr_positions: [Option<nalgebra::Vector3<f64>>; 2],
+    /// Each vehicle's trajectory to rest, where its rest pose is measured
+    /// (`docs/trajectory.md`, "Rest positions in the fit").
+    pub rest_models: [Option<super::rest::RestModel>; 2],
 }
 
 /// A uniform input.
@@ -543,6 +573,18 @@ pub struct NormalInput {
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// The prediction of rest axis `axis` from the simulated pose: x and y as
+/// they are, the heading on the branch (whole turns) nearest the measured
+/// value, `measured + wrap(ψ − measured)` (`docs/trajectory.md`, "Rest
+/// heading and turns").
+pub(crate) fn rest_prediction(pose: [f64; 3], axis: usize, measured: f64) -> f64 {
+    if axis < 2 {
+        pose[axis]
+    } else {
+        measured + wrap(pose[2] - measured)
+    }
+}
 
 /// The impulse direction as outer unknowns: azimuth φ and, where the model
 /// has one, elevation ψ, each in [−90°, 90°] (S_n ≥ 0).
@@ -780,6 +822,7 @@ impl Problem {
             decelerations: [f64::NAN; 2],
             lines: [None; 2],
             angular_impulses: [[0.0; 2]; 2],
+            road_friction: f64::NAN,
         };
         let mut outer = Vec::new();
         let mut inner = Vec::new();
@@ -922,16 +965,17 @@ impl Problem {
             &fixed,
         );
         let mut edr_positions = [None; 2];
+        let mut rest_models: [Option<super::rest::RestModel>; 2] = [None, None];
         for (i, v) in case.vehicles.iter().enumerate() {
             let key = format!("vehicles[{i}].after");
             if v.body.fixed {
                 // Immovable: nothing of it is measured or predicted.
                 continue;
             }
-            if v.after.is_none() && !v.evidence.any() {
+            if v.after.is_none() && !v.evidence.any() && v.rest.is_none() {
                 return Err(case.error(
                     &key,
-                    "missing; expected the post-impact velocity ([vehicles.after]) or scene evidence (runout, departure, edr, ees) for reconstruct",
+                    "missing; expected the post-impact velocity ([vehicles.after]) or scene evidence (runout, rest, departure, edr, ees) for reconstruct",
                 ));
             }
             // A fitted line of action predicts the rotation as a contact point does.
@@ -1080,6 +1124,60 @@ impl Problem {
                     None,
                 );
             }
+            if let Some(r) = &v.rest {
+                // Survey σ and the model's own σ in quadrature
+                // (`docs/trajectory.md`, "Rest positions in the fit").
+                let k = format!("vehicles[{i}].rest");
+                let yaw = model.unused_reason(i, true, 2, v.body.contact.is_some());
+                let rows = [
+                    (
+                        0,
+                        Some(r.x),
+                        r.model_sigma_position,
+                        "x",
+                        format!("{k}.position[0]"),
+                    ),
+                    (
+                        1,
+                        Some(r.y),
+                        r.model_sigma_position,
+                        "y",
+                        format!("{k}.position[1]"),
+                    ),
+                    (
+                        2,
+                        r.heading,
+                        r.model_sigma_heading,
+                        "heading",
+                        format!("{k}.heading"),
+                    ),
+                ];
+                for (axis, m, model_sigma, name, key) in rows {
+                    let Some(m) = m else { continue };
+                    add(
+                        Observable::Rest { vehicle: i, axis },
+                        &Measured {
+                            value: m.value,
+                            sigma: m.sigma.hypot(model_sigma),
+                        },
+                        format!("{} rest {name}", v.label),
+                        key,
+                        yaw.as_ref().map(|why| {
+                            format!("the trajectory to rest starts from the post-impact yaw rate, which this model does not predict here: {why}")
+                        }),
+                    );
+                }
+                if yaw.is_none() {
+                    rest_models[i] = Some(super::rest::RestModel {
+                        chassis: v.chassis.expect("validated with [vehicles.rest]"),
+                        rest: *r,
+                        point_of_impact: case
+                            .scene
+                            .point_of_impact
+                            .expect("validated with [vehicles.rest]"),
+                    });
+                }
+            }
             if let Some(edr) = &ev.edr {
                 // The module's point: plan view for the planar model (its
                 // contact height enters no formula either).
@@ -1136,6 +1234,29 @@ impl Problem {
                 if used_at_position {
                     edr_positions[i] = position;
                 }
+            }
+        }
+        // The tyre–road friction of the trajectories to rest: a parameter
+        // with its prior where uncertain, fixed where exact.
+        if rest_models.iter().any(Option::is_some)
+            && let Some(mu) = case.scene.friction
+        {
+            fixed.road_friction = mu.value;
+            if mu.sigma > 0.0 {
+                let kind = ParamKind::RoadFriction;
+                inner.push(Param {
+                    kind,
+                    lower: (mu.value - 8.0 * mu.sigma).max(0.02 * mu.value),
+                    upper: mu.value + 8.0 * mu.sigma,
+                    scan: false,
+                });
+                measurements.push(Measurement {
+                    observable: Observable::Prior(kind),
+                    value: mu.value,
+                    sigma: mu.sigma,
+                    label: "prior on tyre–road friction μ".into(),
+                    key: "scene.friction".into(),
+                });
             }
         }
         // Deformation energy: the impact dissipates the sum of both vehicles'
@@ -1417,6 +1538,7 @@ impl Problem {
             normal_inputs,
             unpredicted_rotation,
             edr_positions,
+            rest_models,
         })
     }
 
@@ -1671,6 +1793,12 @@ impl Problem {
                 }
                 // Assembled only where every post-impact rate is predicted.
                 Observable::EnergyDissipated => energy_balance(&o),
+                Observable::Rest { vehicle, axis } => {
+                    let v = o.after[vehicle].motion.velocity;
+                    let w = o.after[vehicle].rates[2].unwrap_or(f64::NAN);
+                    let pose = self.rest_pose(s, vehicle, [v.x, v.y, w, s.road_friction]);
+                    rest_prediction(pose, axis, m.value)
+                }
             }),
         )
     }
@@ -2271,6 +2399,16 @@ impl Problem {
         (s.azimuth - phi).abs() + (s.elevation - psi).abs()
     }
 
+    /// Vehicle `i`'s simulated rest pose (x, y, heading not wrapped) from
+    /// the post-impact `(v'_x, v'_y, ω'_z, μ)` at state `s`; NaN without
+    /// a trajectory or where it fails.
+    pub fn rest_pose(&self, s: &State, i: usize, input: [f64; 4]) -> [f64; 3] {
+        match &self.rest_models[i] {
+            Some(m) => m.pose(&s.bodies[i], s.headings[i], input),
+            None => [f64::NAN; 3],
+        }
+    }
+
     /// Human name of a parameter.
     pub fn param_name(&self, k: ParamKind) -> String {
         match k {
@@ -2297,6 +2435,7 @@ impl Problem {
             ParamKind::Deceleration(i) => {
                 format!("run-out deceleration {} ({})", i + 1, self.labels[i])
             }
+            ParamKind::RoadFriction => "tyre–road friction μ".into(),
             ParamKind::AngularImpulse(i, k) => match self.fixed.lines[i] {
                 Some(LineForm::Yaw) => format!(
                     "angular impulse L_z {} ({}), of the fitted line of action",

@@ -64,7 +64,17 @@ pub(crate) fn force<D: Scalar>(
     let f_max = mu_fz * (1.0 - share * share).sqrt();
     let f_t = if f_max.re() > 0.0 {
         let tan_alpha = v_t / (v_l * v_l + eps.slip * eps.slip).sqrt();
-        -f_max * (tan_alpha * c_alpha / f_max).tanh()
+        let x = tan_alpha * c_alpha / f_max;
+        if x.re().abs() > 20.0 {
+            // Saturated (tanh(20) is 1 to 4·10⁻¹⁸): F_t = −f_max sign(x),
+            // the same number, without the dual part of x/f_max, which
+            // overflows where a wheel's load (and so f_max) nears zero
+            // under load transfer (a dual run diverged there, the real one
+            // did not).
+            -f_max * x.re().signum()
+        } else {
+            -f_max * x.tanh()
+        }
     } else {
         zero
     };
