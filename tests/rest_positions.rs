@@ -1,0 +1,204 @@
+//! Rest positions from the post-impact trajectory as measurements (issue 13,
+//! second part): the Jacobian of the simulated rest pose against central
+//! differences, `forward --evidence rest` against the fit's own prediction
+//! at the truth, and bad input naming its key (exit 2).
+//!
+//! Not here (too slow to run as a test today, see docs/trajectory.md,
+//! "Rest positions in the fit"): a full reconstruct round trip.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use precrash::case;
+use precrash::estimation::rest_model;
+use precrash::internals::problem::{Observable, Problem};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_precrash"))
+        .args(args)
+        .output()
+        .expect("run precrash")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("precrash-rest-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// The rest case written from `cases/forward-rest.toml`, exact data.
+fn written(name: &str) -> (std::path::PathBuf, case::Case) {
+    let out = tmp(&format!("written-{name}"));
+    let o = run(&[
+        "forward",
+        "cases/forward-rest.toml",
+        "--write-case",
+        out.to_str().unwrap(),
+        "--noise",
+        "0",
+        "--sigma",
+        "0.05",
+        "--evidence",
+        "rest",
+        "--evidence-only",
+        "--force",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = case::read(&out).unwrap();
+    (out, c)
+}
+
+/// Every column of the dual Jacobian of the rest pose over (v'_x, v'_y,
+/// ω'_z, μ) against a central difference of the real runs, for the locked
+/// van (static loads) and the saloon (front wheels braked at 60 %, rear
+/// rolling, load transfer) — the latter at the state whose dual run
+/// diverged before the saturated cornering force was guarded.
+#[test]
+fn rest_jacobian_matches_central_differences() {
+    let c = case::read(Path::new("cases/forward-rest.toml")).unwrap();
+    let poi = c.scene.point_of_impact.unwrap();
+    let inputs = [
+        [8.0, 3.0, 1.5, 0.75],
+        [20.0, -10.0, 3.0, 0.75],
+        [-4.0, 6.0, -2.0, 0.6],
+    ];
+    let mut checked = 0;
+    for v in &c.vehicles {
+        let m = rest_model(v.chassis.unwrap(), poi);
+        let h = v.heading.known().unwrap();
+        for input in inputs {
+            let (pose, jac) = m.pose_and_jacobian(&v.body, h, input);
+            assert!(pose.iter().all(|x| x.is_finite()), "{input:?}: {pose:?}");
+            let real = m.pose(&v.body, h, input);
+            for a in 0..3 {
+                assert!((pose[a] - real[a]).abs() < 1e-12, "{pose:?} vs {real:?}");
+            }
+            for k in 0..4 {
+                let step = 1e-5 * (1.0 + input[k].abs());
+                let (mut up, mut down) = (input, input);
+                up[k] += step;
+                down[k] -= step;
+                let (pu, pd) = (m.pose(&v.body, h, up), m.pose(&v.body, h, down));
+                for a in 0..3 {
+                    let fd = (pu[a] - pd[a]) / (2.0 * step);
+                    assert!(
+                        (jac[a][k] - fd).abs() <= 1e-4 * (1.0 + fd.abs()),
+                        "{} {input:?} ∂pose[{a}]/∂input[{k}]: dual {} vs difference {fd}",
+                        v.label,
+                        jac[a][k]
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 2 * 3 * 4 * 3);
+}
+
+/// `forward --evidence rest --evidence-only` writes a case with rest poses
+/// only (no post-impact velocities), which validates, and whose residuals
+/// at the true state are zero: the forward run and the fit place the CG at
+/// separation the same way (O − R(h) r) and simulate the same trajectory.
+/// The σ used is the survey's and the default model error in quadrature:
+/// √(0.05² + 0.5²) = 0.50249 m and √(1² + 5²) = 5.0990°.
+#[test]
+fn forward_rest_has_zero_residuals_at_the_truth() {
+    let (_, c) = written("truth.toml");
+    for v in &c.vehicles {
+        assert!(v.after.is_none() && v.rest.is_some(), "{}", v.label);
+    }
+    let p = Problem::from_case(&c).unwrap();
+    let mut s = p.fixed;
+    s.speeds = [20.0, 15.0];
+    s.set_impulse(c.truth.impulse.unwrap());
+    s.road_friction = 0.75;
+    let r = p.residuals(&s);
+    let mut rest_rows = 0;
+    for (m, r) in p.measurements.iter().zip(r.iter()) {
+        if let Observable::Rest { axis, .. } = m.observable {
+            rest_rows += 1;
+            let want = if axis < 2 {
+                0.05f64.hypot(0.5)
+            } else {
+                1.0f64.hypot(5.0).to_radians()
+            };
+            assert!((m.sigma - want).abs() < 1e-12, "{}: σ {}", m.label, m.sigma);
+        }
+        assert!(r.abs() < 1e-6, "{}: residual {r} σ at the truth", m.label);
+    }
+    assert_eq!(rest_rows, 6);
+}
+
+fn assert_bad(out: &Output, needles: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "stderr does not name {n:?}:\n{stderr}");
+    }
+}
+
+/// The written rest case with `from` replaced by `to`, run through reconstruct.
+fn edited(from: &str, to: &str, name: &str) -> Output {
+    let (path, _) = written(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "{from:?} not in the written case");
+    let bad = tmp(name);
+    std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
+    run(&["reconstruct", bad.to_str().unwrap()])
+}
+
+#[test]
+fn rest_with_runout_is_refused_naming_both_keys() {
+    let out = edited(
+        "[vehicles.rest]\n",
+        "[vehicles.runout]\ndistance = { value = 12.0, sigma = 0.5 }\ndrag = 0.7\n\n[vehicles.rest]\n",
+        "both.toml",
+    );
+    assert_bad(&out, &["vehicles[0].rest", "vehicles[0].runout", "twice"]);
+}
+
+#[test]
+fn rest_without_sigma_is_refused() {
+    let out = edited("position_sigma = 0.05\n", "", "nosigma.toml");
+    assert_bad(&out, &["vehicles[0].rest.position_sigma", "missing"]);
+}
+
+#[test]
+fn rest_non_finite_position_is_refused() {
+    let out = edited("position = [", "position = [nan, ", "nan.toml");
+    assert_bad(&out, &["vehicles[0].rest.position"]);
+}
+
+#[test]
+fn rest_without_wheels_or_friction_is_refused() {
+    let out = edited(
+        "[vehicles.wheels]\nstate = \"locked\"\n",
+        "",
+        "nowheels.toml",
+    );
+    assert_bad(&out, &["vehicles[0].wheels", "missing"]);
+    let out = edited(
+        "[scene.friction]\nsigma = 0.05\nvalue = 0.75\n",
+        "",
+        "nomu.toml",
+    );
+    assert_bad(&out, &["scene.friction", "missing"]);
+}
+
+#[test]
+fn forward_refuses_rest_with_runout() {
+    let out = run(&[
+        "forward",
+        "cases/forward-rest.toml",
+        "--write-case",
+        tmp("x.toml").to_str().unwrap(),
+        "--noise",
+        "0",
+        "--sigma",
+        "0.05",
+        "--evidence",
+        "rest,runout",
+    ]);
+    assert_bad(&out, &["--evidence", "twice"]);
+}
