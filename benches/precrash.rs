@@ -26,6 +26,7 @@ fn benches(c: &mut Criterion) {
         decelerations: [f64::NAN; 2],
         lines: [None; 2],
         angular_impulses: [[0.0; 2]; 2],
+        road_friction: f64::NAN,
     };
     let frame = collision.frame;
     for (name, m) in [("rigid3d", Model::Rigid3d), ("ntb-ratio", Model::NtbSame)] {

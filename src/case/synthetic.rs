@@ -388,12 +388,17 @@ pub fn add_evidence(raw: &mut RawCase, collision: &Collision, opts: &EvidenceOpt
     }
     let names: Vec<&str> = opts.kinds.iter().map(|k| k.name()).collect();
     if let Some(d) = raw.description.as_mut() {
+        let drag = if has(EvidenceKind::Runout) {
+            format!(
+                "drag {} ± {}, grade {}, ",
+                opts.drag.0, opts.drag.1, opts.grade
+            )
+        } else {
+            String::new()
+        };
         d.push_str(&format!(
-            " Evidence from the truth: {} (drag {} ± {}, grade {}, {}){}.",
+            " Evidence from the truth: {} ({drag}{}){}.",
             names.join(", "),
-            opts.drag.0,
-            opts.drag.1,
-            opts.grade,
             if opts.noise { "with noise" } else { "exact" },
             if opts.keep_after {
                 ""
