@@ -345,8 +345,7 @@ fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
     let (all, groups) = pools.finish();
     match c.format {
         Format::Json => {
-            let pooled = output::pooled_json(&all, &groups);
-            let text = serde_json::to_string_pretty(&pooled).expect("a JSON value serialises");
+            let text = output::pooled_json_text(&all, &groups);
             writeln!(out, "\n],\n\"pooled\": {text}\n}}").map_err(io)?;
         }
         Format::Csv => {

@@ -88,9 +88,3 @@ pub(crate) fn monte_carlo_bar(
     );
     Some(bar)
 }
-
-/// A JSON document as printed, with a final newline. A `Value` holds no
-/// NaN or infinity (serde_json makes them null).
-pub(crate) fn json_text(v: &serde_json::Value) -> String {
-    serde_json::to_string_pretty(v).expect("a JSON value serialises") + "\n"
-}

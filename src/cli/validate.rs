@@ -8,7 +8,7 @@ use precrash::protocol::{output, read_case};
 
 use super::config::{ConfigError, Units, opt_err};
 use super::output::{Inputs, Output};
-use super::{deliver, fail, json_text};
+use super::{deliver, fail};
 
 /// Arguments of `validate`.
 #[derive(Debug, clap::Args)]
@@ -110,7 +110,7 @@ pub fn run(args: ValidateArgs) -> ExitCode {
     super::warn(&protocol.warnings);
     let report = validate::validate(&protocol.run, &c.options);
     let text = if c.json {
-        json_text(&output::validate_json(&report))
+        output::validate_json_text(&report)
     } else {
         output::validate_text_in(&report, c.units.system())
     };

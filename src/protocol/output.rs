@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use serde::Serialize;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::batch::Fitted;
 use super::pool::{AngleSummary, PoolSummary, Quantiles};
@@ -19,19 +19,35 @@ fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-/// `{ "value", "sigma" }`, scaled (1 for SI, degrees for angles).
-fn unc(u: &Uncertain, scale: f64) -> Value {
-    json!(u.scaled(scale))
-}
-
-fn unc_opt(u: Option<&Uncertain>, scale: f64) -> Value {
-    u.map_or(Value::Null, |u| unc(u, scale))
-}
-
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
-fn vec3(v: &nalgebra::Vector3<f64>) -> Value {
-    json!([finite(v.x), finite(v.y), finite(v.z)])
+/// `[x, y, z]`, a component that is not finite as null.
+type V3 = [Option<f64>; 3];
+
+fn vec3(v: &nalgebra::Vector3<f64>) -> V3 {
+    [finite(v.x), finite(v.y), finite(v.z)]
+}
+
+/// `{ "sigma", "value" }`: an [`Uncertain`] in the documents' key order.
+#[derive(Serialize)]
+struct Vs {
+    sigma: Option<f64>,
+    value: f64,
+}
+
+impl Vs {
+    /// `u` scaled (1 for SI, degrees for angles).
+    fn of(u: &Uncertain, scale: f64) -> Self {
+        let u = u.scaled(scale);
+        Self {
+            sigma: u.sigma,
+            value: u.value,
+        }
+    }
+
+    fn opt(u: Option<&Uncertain>, scale: f64) -> Option<Self> {
+        u.map(|u| Self::of(u, scale))
+    }
 }
 
 #[derive(Serialize)]
@@ -156,13 +172,6 @@ impl<'a> RunOut<'a> {
     }
 }
 
-fn fit_fields(f: &RunFit) -> serde_json::Map<String, Value> {
-    match serde_json::to_value(RunOut::of(f)) {
-        Ok(Value::Object(m)) => m,
-        _ => unreachable!("a struct serialises to an object"),
-    }
-}
-
 fn run_out(f: &Fitted) -> RunOut<'_> {
     RunOut {
         group: f.group.as_deref(),
@@ -181,75 +190,195 @@ pub fn run_json_text(f: &Fitted) -> String {
     serde_json::to_string(&run_out(f)).expect("a run serialises")
 }
 
-fn quantiles(q: Option<&Quantiles>, scale: f64) -> Value {
-    q.map_or(Value::Null, |q| {
-        json!({
-            "min": finite(q.min * scale), "p05": finite(q.p05 * scale),
-            "p25": finite(q.p25 * scale), "p50": finite(q.p50 * scale),
-            "p75": finite(q.p75 * scale), "p95": finite(q.p95 * scale),
-            "max": finite(q.max * scale),
-        })
-    })
+/// `{ max, min, p05, …, p95 }`, scaled.
+#[derive(Serialize)]
+struct QuantilesDoc {
+    max: Option<f64>,
+    min: Option<f64>,
+    p05: Option<f64>,
+    p25: Option<f64>,
+    p50: Option<f64>,
+    p75: Option<f64>,
+    p95: Option<f64>,
 }
 
-fn angle_json(a: &AngleSummary) -> Value {
-    json!({
-        "runs": a.runs,
-        "mean": finite(a.mean * DEG),
-        "mean_sigma": a.mean_sigma.map(|s| s * DEG),
-        "sd": a.sd.map(|s| s * DEG),
-        "spread": a.spread.map(|s| s * DEG),
-        "quantiles": quantiles(a.quantiles.as_ref(), DEG),
-    })
+impl QuantilesDoc {
+    fn of(q: Option<&Quantiles>, scale: f64) -> Option<Self> {
+        q.map(|q| Self {
+            max: finite(q.max * scale),
+            min: finite(q.min * scale),
+            p05: finite(q.p05 * scale),
+            p25: finite(q.p25 * scale),
+            p50: finite(q.p50 * scale),
+            p75: finite(q.p75 * scale),
+            p95: finite(q.p95 * scale),
+        })
+    }
+}
+
+/// A pooled angle, in degrees.
+#[derive(Serialize)]
+struct AngleDoc {
+    mean: Option<f64>,
+    mean_sigma: Option<f64>,
+    quantiles: Option<QuantilesDoc>,
+    runs: usize,
+    sd: Option<f64>,
+    spread: Option<f64>,
+}
+
+impl AngleDoc {
+    fn of(a: &AngleSummary) -> Self {
+        Self {
+            mean: finite(a.mean * DEG),
+            mean_sigma: a.mean_sigma.map(|s| s * DEG),
+            quantiles: QuantilesDoc::of(a.quantiles.as_ref(), DEG),
+            runs: a.runs,
+            sd: a.sd.map(|s| s * DEG),
+            spread: a.spread.map(|s| s * DEG),
+        }
+    }
+}
+
+/// `theta` and `theta_b` of a pool: `{ quantiles, value }`.
+#[derive(Serialize)]
+struct ValueQuantilesDoc {
+    quantiles: Option<QuantilesDoc>,
+    value: Option<f64>,
+}
+
+impl ValueQuantilesDoc {
+    fn of(value: f64, q: Option<&Quantiles>) -> Self {
+        Self {
+            quantiles: QuantilesDoc::of(q, 1.0),
+            value: finite(value),
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct MuDoc {
+    quantiles: Option<QuantilesDoc>,
+}
+
+#[derive(Serialize)]
+struct RestitutionDoc {
+    mean: Option<f64>,
+    quantiles: Option<QuantilesDoc>,
+    runs: usize,
+    sd: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct CommonDoc {
+    chi2: Option<f64>,
+    dof: usize,
+    impulse_azimuth_deg: Vs,
+    impulse_elevation_deg: Option<Vs>,
+    p_value: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct PriorDoc {
+    correlation: Option<f64>,
+    impulse_azimuth_deg: Vs,
+    impulse_elevation_deg: Option<Vs>,
+    theta: Vs,
+    theta_b: Option<Vs>,
+}
+
+/// One pool of `fit-theta --json` (docs/fit-theta.md, "JSON"); the
+/// overall pool has `groups`, a group has none. Members in alphabetical
+/// order, the order of the sorted map the document was assembled as
+/// before it was derived (as in `crate::report::json`).
+#[derive(Serialize)]
+struct PoolDoc<'a> {
+    common: Option<CommonDoc>,
+    exact_quantiles: bool,
+    excluded: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    groups: Option<Vec<PoolDoc<'a>>>,
+    impulse_azimuth_deg: AngleDoc,
+    impulse_elevation_deg: Option<AngleDoc>,
+    inconsistent: usize,
+    mu: MuDoc,
+    name: &'a str,
+    prior: Option<PriorDoc>,
+    restitution: Option<RestitutionDoc>,
+    runs: usize,
+    theta: ValueQuantilesDoc,
+    theta_b: Option<ValueQuantilesDoc>,
+    warnings: &'a [String],
+}
+
+impl<'a> PoolDoc<'a> {
+    fn of(p: &'a PoolSummary) -> Self {
+        Self {
+            common: p.common.as_ref().map(|c| CommonDoc {
+                chi2: finite(c.chi2),
+                dof: c.dof,
+                impulse_azimuth_deg: Vs::of(&c.azimuth, DEG),
+                impulse_elevation_deg: Vs::opt(c.elevation.as_ref(), DEG),
+                p_value: c.p_value,
+            }),
+            exact_quantiles: p.exact_quantiles,
+            excluded: p.excluded,
+            groups: None,
+            impulse_azimuth_deg: AngleDoc::of(&p.azimuth),
+            impulse_elevation_deg: p.elevation.as_ref().map(AngleDoc::of),
+            inconsistent: p.inconsistent,
+            mu: MuDoc {
+                quantiles: QuantilesDoc::of(p.mu.as_ref(), 1.0),
+            },
+            name: &p.name,
+            prior: p.prior.as_ref().map(|pr| PriorDoc {
+                correlation: pr.correlation.and_then(finite),
+                impulse_azimuth_deg: Vs::of(&pr.azimuth, DEG),
+                impulse_elevation_deg: Vs::opt(pr.elevation.as_ref(), DEG),
+                theta: Vs::of(&pr.theta, 1.0),
+                theta_b: Vs::opt(pr.theta_b.as_ref(), 1.0),
+            }),
+            restitution: p
+                .restitution
+                .as_ref()
+                .map(|(n, mean, sd, q)| RestitutionDoc {
+                    mean: finite(*mean),
+                    quantiles: QuantilesDoc::of(q.as_ref(), 1.0),
+                    runs: *n,
+                    sd: sd.and_then(finite),
+                }),
+            runs: p.runs,
+            theta: ValueQuantilesDoc::of(p.theta.0, p.theta.1.as_ref()),
+            theta_b: p
+                .theta_b
+                .as_ref()
+                .map(|(v, q)| ValueQuantilesDoc::of(*v, q.as_ref())),
+            warnings: &p.warnings,
+        }
+    }
+
+    fn pooled(all: &'a PoolSummary, groups: &'a [PoolSummary]) -> Self {
+        Self {
+            groups: Some(groups.iter().map(Self::of).collect()),
+            ..Self::of(all)
+        }
+    }
 }
 
 /// One pool of `fit-theta --json`.
 pub fn pool_json(p: &PoolSummary) -> Value {
-    let prior = p.prior.as_ref().map_or(Value::Null, |pr| {
-        json!({
-            "theta": unc(&pr.theta, 1.0),
-            "theta_b": unc_opt(pr.theta_b.as_ref(), 1.0),
-            "impulse_azimuth_deg": unc(&pr.azimuth, DEG),
-            "impulse_elevation_deg": unc_opt(pr.elevation.as_ref(), DEG),
-            "correlation": pr.correlation.and_then(finite),
-        })
-    });
-    let common = p.common.as_ref().map_or(Value::Null, |c| {
-        json!({
-            "impulse_azimuth_deg": unc(&c.azimuth, DEG),
-            "impulse_elevation_deg": unc_opt(c.elevation.as_ref(), DEG),
-            "chi2": finite(c.chi2),
-            "dof": c.dof,
-            "p_value": c.p_value,
-        })
-    });
-    json!({
-        "name": p.name,
-        "runs": p.runs,
-        "excluded": p.excluded,
-        "inconsistent": p.inconsistent,
-        "theta": { "value": finite(p.theta.0), "quantiles": quantiles(p.theta.1.as_ref(), 1.0) },
-        "theta_b": p.theta_b.as_ref().map_or(Value::Null, |(v, q)| {
-            json!({ "value": finite(*v), "quantiles": quantiles(q.as_ref(), 1.0) })
-        }),
-        "impulse_azimuth_deg": angle_json(&p.azimuth),
-        "impulse_elevation_deg": p.elevation.as_ref().map_or(Value::Null, angle_json),
-        "mu": { "quantiles": quantiles(p.mu.as_ref(), 1.0) },
-        "restitution": p.restitution.as_ref().map_or(Value::Null, |(n, mean, sd, q)| {
-            json!({ "runs": n, "mean": finite(*mean), "sd": sd.and_then(finite), "quantiles": quantiles(q.as_ref(), 1.0) })
-        }),
-        "common": common,
-        "prior": prior,
-        "exact_quantiles": p.exact_quantiles,
-        "warnings": p.warnings,
-    })
+    serde_json::to_value(PoolDoc::of(p)).expect("a pool serialises")
 }
 
 /// The `pooled` object: overall and per group.
 pub fn pooled_json(all: &PoolSummary, groups: &[PoolSummary]) -> Value {
-    let mut v = pool_json(all);
-    v["groups"] = Value::Array(groups.iter().map(pool_json).collect());
-    v
+    serde_json::to_value(PoolDoc::pooled(all, groups)).expect("a pool serialises")
+}
+
+/// The `pooled` object as `fit-theta --json` prints it (indented, no final
+/// newline): the text of [`pooled_json`]'s value.
+pub fn pooled_json_text(all: &PoolSummary, groups: &[PoolSummary]) -> String {
+    serde_json::to_string_pretty(&PoolDoc::pooled(all, groups)).expect("a pool serialises")
 }
 
 /// Columns of `fit-theta --csv` (docs/fit-theta.md).
@@ -492,102 +621,249 @@ pub fn pool_text(p: &PoolSummary) -> String {
     s
 }
 
-fn check_json(c: &Check) -> Value {
-    json!({
-        "name": c.name,
-        "kind": c.kind.name(),
-        "value": c.value.and_then(finite),
-        "sigma": c.sigma.and_then(finite),
-        "unit": c.unit,
-        "expected": c.expected.describe(),
-        "tolerance": c.tolerance.and_then(finite),
-        "verdict": c.verdict.name(),
-        "explanation": c.explanation,
-    })
+#[derive(Serialize)]
+struct CheckDoc<'a> {
+    expected: String,
+    explanation: &'a str,
+    kind: &'static str,
+    name: &'a str,
+    sigma: Option<f64>,
+    tolerance: Option<f64>,
+    unit: &'static str,
+    value: Option<f64>,
+    verdict: &'static str,
 }
 
-fn line_json(l: &LineOfAction, label: &str) -> Value {
-    let dir = l.impulse_body / l.impulse_body.norm();
-    json!({
-        "vehicle": l.vehicle + 1,
-        "label": label,
-        "impulse_body": vec3(&l.impulse_body),
-        "direction_body": vec3(&dir),
-        "angular_impulse_body": vec3(&l.angular_impulse),
-        "angle_deg": l.angle.map(|a| a * DEG),
-        "pitch": unc_opt(l.pitch.as_ref(), 1.0),
-        "foot_body": l.foot.as_ref().map_or(Value::Null, vec3),
-        "plan_offset": unc_opt(l.plan_offset.as_ref(), 1.0),
-        "outline_distance": unc_opt(l.outline_distance.as_ref(), 1.0),
-        "crosses_outline": l.outline_distance.map(|d| d.value == 0.0),
-        "contact_distance": unc_opt(l.contact_distance.as_ref(), 1.0),
-    })
+impl<'a> CheckDoc<'a> {
+    fn of(c: &'a Check) -> Self {
+        Self {
+            expected: c.expected.describe(),
+            explanation: &c.explanation,
+            kind: c.kind.name(),
+            name: &c.name,
+            sigma: c.sigma.and_then(finite),
+            tolerance: c.tolerance.and_then(finite),
+            unit: c.unit,
+            value: c.value.and_then(finite),
+            verdict: c.verdict.name(),
+        }
+    }
 }
 
-/// `validate --json`.
-pub fn validate_json(r: &Report) -> Value {
-    let mut m = fit_fields(&r.fit);
-    m.insert(
-        "fitted_headings".into(),
-        Value::Array(
-            r.fitted()
+#[derive(Serialize)]
+struct LineDoc<'a> {
+    angle_deg: Option<f64>,
+    angular_impulse_body: V3,
+    contact_distance: Option<Vs>,
+    crosses_outline: Option<bool>,
+    direction_body: V3,
+    foot_body: Option<V3>,
+    impulse_body: V3,
+    label: &'a str,
+    outline_distance: Option<Vs>,
+    pitch: Option<Vs>,
+    plan_offset: Option<Vs>,
+    vehicle: usize,
+}
+
+impl<'a> LineDoc<'a> {
+    fn of(l: &LineOfAction, label: &'a str) -> Self {
+        let dir = l.impulse_body / l.impulse_body.norm();
+        Self {
+            angle_deg: l.angle.map(|a| a * DEG),
+            angular_impulse_body: vec3(&l.angular_impulse),
+            contact_distance: Vs::opt(l.contact_distance.as_ref(), 1.0),
+            crosses_outline: l.outline_distance.map(|d| d.value == 0.0),
+            direction_body: vec3(&dir),
+            foot_body: l.foot.as_ref().map(vec3),
+            impulse_body: vec3(&l.impulse_body),
+            label,
+            outline_distance: Vs::opt(l.outline_distance.as_ref(), 1.0),
+            pitch: Vs::opt(l.pitch.as_ref(), 1.0),
+            plan_offset: Vs::opt(l.plan_offset.as_ref(), 1.0),
+            vehicle: l.vehicle + 1,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct HeadingDoc {
+    sigma: Option<f64>,
+    value: f64,
+}
+
+#[derive(Serialize)]
+struct FittedHeadingDoc<'a> {
+    at_bound: bool,
+    bounds_deg: [f64; 2],
+    heading_deg: HeadingDoc,
+    label: &'a str,
+    shift_per_percent_deg: f64,
+    vehicle: usize,
+}
+
+#[derive(Serialize)]
+struct FixedObjectDoc<'a> {
+    label: &'a str,
+    vehicle: usize,
+}
+
+#[derive(Serialize)]
+struct AngularMomentumDoc<'a> {
+    after: V3,
+    before: V3,
+    change: V3,
+    label: &'a str,
+    sigma: V3,
+    vehicle: usize,
+}
+
+/// `{ sigma: { b, magnitude, n, t }, … }` of the impulse, in the
+/// documents' key order (`ImpulseOut` keeps the run lines' order).
+#[derive(Serialize)]
+struct SortedComponents {
+    b: Option<f64>,
+    magnitude: Option<f64>,
+    n: Option<f64>,
+    t: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct SortedImpulse {
+    b: Option<f64>,
+    magnitude: Option<f64>,
+    n: Option<f64>,
+    sigma: SortedComponents,
+    t: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct SortedEnergy {
+    after: Option<f64>,
+    before: Option<f64>,
+    complete: bool,
+    dissipated: Option<f64>,
+    sigma: Option<f64>,
+}
+
+/// The `validate --json` document (docs/validate.md, "JSON"): the run's
+/// fields (those of a `fit-theta` run, without `group` and `source`) and
+/// the checks. Members in alphabetical order, the order of the sorted map
+/// the document was assembled as before it was derived (as in
+/// `crate::report::json`); its nested objects likewise.
+#[derive(Serialize)]
+struct ValidateDoc<'a> {
+    angular_momentum_about_contact: Option<AngularMomentumDoc<'a>>,
+    checks: Vec<CheckDoc<'a>>,
+    energy: SortedEnergy,
+    fitted_headings: Vec<FittedHeadingDoc<'a>>,
+    fixed_object: Option<FixedObjectDoc<'a>>,
+    impulse: SortedImpulse,
+    impulse_azimuth_deg: Vs,
+    impulse_elevation_deg: Option<Vs>,
+    lines_of_action: Vec<LineDoc<'a>>,
+    momentum: MomentumOut,
+    mu: Vs,
+    name: &'a str,
+    notes: &'a [String],
+    pdof_deg: [f64; 2],
+    physics_failed: bool,
+    restitution: Option<Vs>,
+    theta: Vs,
+    theta_b: Option<Vs>,
+    truth: Option<TruthOut>,
+    warnings: &'a [String],
+}
+
+impl<'a> ValidateDoc<'a> {
+    fn of(r: &'a Report) -> Self {
+        let run = RunOut::of(&r.fit);
+        let label = |k: usize| r.run.vehicles[k].label.as_str();
+        Self {
+            angular_momentum_about_contact: r.angular_momentum.as_ref().map(|h| {
+                let sd = nalgebra::Vector3::from_fn(|k, _| h.cov[(k, k)].sqrt());
+                let det = |x: &nalgebra::Vector3<f64>| {
+                    [0, 1, 2].map(|k| h.determined[k].then(|| finite(x[k])).flatten())
+                };
+                AngularMomentumDoc {
+                    after: det(&h.after),
+                    before: vec3(&h.before),
+                    change: det(&h.change()),
+                    label: label(h.vehicle),
+                    sigma: det(&sd),
+                    vehicle: h.vehicle + 1,
+                }
+            }),
+            checks: r.checks.iter().map(CheckDoc::of).collect(),
+            energy: SortedEnergy {
+                after: run.energy.after,
+                before: run.energy.before,
+                complete: run.energy.complete,
+                dissipated: run.energy.dissipated,
+                sigma: run.energy.sigma,
+            },
+            fitted_headings: r
+                .fitted()
                 .iter()
-                .map(|f| {
-                    json!({
-                        "vehicle": f.vehicle + 1,
-                        "label": f.label,
-                        "heading_deg": {
-                            "value": units::normalize_deg(units::deg(f.value)),
-                            "sigma": f.sigma.map(units::deg),
-                        },
-                        "bounds_deg": [units::deg(f.bounds.0), units::deg(f.bounds.1)],
-                        "at_bound": f.at_bound,
-                        "shift_per_percent_deg": f.shift_per_percent_deg,
-                    })
+                .map(|f| FittedHeadingDoc {
+                    at_bound: f.at_bound,
+                    bounds_deg: [units::deg(f.bounds.0), units::deg(f.bounds.1)],
+                    heading_deg: HeadingDoc {
+                        sigma: f.sigma.map(units::deg),
+                        value: units::normalize_deg(units::deg(f.value)),
+                    },
+                    label: &f.label,
+                    shift_per_percent_deg: f.shift_per_percent_deg,
+                    vehicle: f.vehicle + 1,
                 })
                 .collect(),
-        ),
-    );
-    m.insert(
-        "lines_of_action".into(),
-        Value::Array(
-            r.lines
+            fixed_object: r.run.fixed().map(|k| FixedObjectDoc {
+                label: label(k),
+                vehicle: k + 1,
+            }),
+            impulse: SortedImpulse {
+                b: run.impulse.b,
+                magnitude: run.impulse.magnitude,
+                n: run.impulse.n,
+                sigma: SortedComponents {
+                    b: run.impulse.sigma.b,
+                    magnitude: run.impulse.sigma.magnitude,
+                    n: run.impulse.sigma.n,
+                    t: run.impulse.sigma.t,
+                },
+                t: run.impulse.t,
+            },
+            impulse_azimuth_deg: Vs::of(&run.impulse_azimuth_deg, 1.0),
+            impulse_elevation_deg: Vs::opt(run.impulse_elevation_deg.as_ref(), 1.0),
+            lines_of_action: r
+                .lines
                 .iter()
-                .map(|l| line_json(l, &r.run.vehicles[l.vehicle].label))
+                .map(|l| LineDoc::of(l, label(l.vehicle)))
                 .collect(),
-        ),
-    );
-    m.insert(
-        "checks".into(),
-        Value::Array(r.checks.iter().map(check_json).collect()),
-    );
-    m.insert(
-        "fixed_object".into(),
-        r.run.fixed().map_or(
-            Value::Null,
-            |k| json!({ "vehicle": k + 1, "label": r.run.vehicles[k].label }),
-        ),
-    );
-    m.insert(
-        "angular_momentum_about_contact".into(),
-        r.angular_momentum.as_ref().map_or(Value::Null, |h| {
-            let sd = nalgebra::Vector3::from_fn(|k, _| h.cov[(k, k)].sqrt());
-            let det = |x: &nalgebra::Vector3<f64>| {
-                json!([0, 1, 2].map(|k| h.determined[k].then(|| finite(x[k])).flatten()))
-            };
-            json!({
-                "vehicle": h.vehicle + 1,
-                "label": r.run.vehicles[h.vehicle].label,
-                "before": vec3(&h.before),
-                "after": det(&h.after),
-                "change": det(&h.change()),
-                "sigma": det(&sd),
-            })
-        }),
-    );
-    m.insert("physics_failed".into(), json!(r.physics_failed()));
-    m.insert("notes".into(), json!(r.run.notes));
-    Value::Object(m)
+            momentum: run.momentum,
+            mu: Vs::of(&run.mu, 1.0),
+            name: run.name,
+            notes: &r.run.notes,
+            pdof_deg: run.pdof_deg,
+            physics_failed: r.physics_failed(),
+            restitution: Vs::opt(run.restitution.as_ref(), 1.0),
+            theta: Vs::of(&run.theta, 1.0),
+            theta_b: Vs::opt(run.theta_b.as_ref(), 1.0),
+            truth: run.truth,
+            warnings: run.warnings,
+        }
+    }
+}
+
+/// `validate --json`, as a value.
+pub fn validate_json(r: &Report) -> Value {
+    serde_json::to_value(ValidateDoc::of(r)).expect("a report serialises")
+}
+
+/// `validate --json` as the command prints it (indented, with a final
+/// newline): the text of [`validate_json`]'s value.
+pub fn validate_json_text(r: &Report) -> String {
+    serde_json::to_string_pretty(&ValidateDoc::of(r)).expect("a report serialises") + "\n"
 }
 
 /// `validate` as tables, metric.
