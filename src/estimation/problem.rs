@@ -2460,6 +2460,24 @@ impl Problem {
         (s.azimuth - phi).abs() + (s.elevation - psi).abs()
     }
 
+    /// The vehicles whose simulated trajectory to rest at state `s` has not
+    /// stopped by [`super::rest::FIT_MAX_TIME`]: their predicted "rest" pose
+    /// is where the run was cut, not a rest position.
+    pub fn rest_not_stopped(&self, s: &State) -> Vec<usize> {
+        let o = self.outcome(s);
+        (0..2)
+            .filter(|&i| {
+                let Some(m) = &self.rest_models[i] else {
+                    return false;
+                };
+                let v = o.after[i].motion.velocity;
+                let w = o.after[i].rates[2].unwrap_or(f64::NAN);
+                m.trajectory(&s.bodies[i], s.headings[i], [v.x, v.y, w, s.road_friction])
+                    .is_ok_and(|t| !t.stopped)
+            })
+            .collect()
+    }
+
     /// Vehicle `i`'s simulated rest pose (x, y, heading not wrapped) from
     /// the post-impact `(v'_x, v'_y, ω'_z, μ)` at state `s`; NaN without
     /// a trajectory or where it fails.

@@ -41,7 +41,8 @@ pub fn fit_options() -> Options {
 /// otherwise roll for minutes of simulated time; the pose where it is cut
 /// is still a continuous function of the start, far from the measured rest,
 /// so the fit is pushed away from it rather than stopped by a NaN. A fitted
-/// trajectory that is cut here is reported (`Problem::rest_not_stopped`).
+/// trajectory that is cut here is reported as a warning of the answer
+/// (`Problem::rest_not_stopped`).
 pub const FIT_MAX_TIME: f64 = 30.0;
 
 /// What a vehicle's trajectory to rest needs besides the state.

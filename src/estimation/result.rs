@@ -878,6 +878,14 @@ pub fn assemble(
     let momentum_imbalance = (outcome.received[0] + outcome.received[1]).norm();
 
     let mut warnings = Vec::new();
+    for i in problem.rest_not_stopped(&state) {
+        warnings.push(format!(
+            "the simulated trajectory of vehicle {} ({}) has not stopped after {} s at the answer: its predicted rest pose is where the run was cut, not a rest position, so its rest residuals do not test the model",
+            i + 1,
+            problem.labels[i],
+            super::rest::FIT_MAX_TIME
+        ));
+    }
     for k in &at_bound {
         let p = problem.param(*k).expect("listed");
         let (f, u) = param_unit_scale(*k);
