@@ -127,6 +127,12 @@ fn forward_rest_has_zero_residuals_at_the_truth() {
         assert!(r.abs() < 1e-6, "{}: residual {r} σ at the truth", m.label);
     }
     assert_eq!(rest_rows, 6);
+    // At the truth both vehicles stop well inside the fit's 30 s; on ice
+    // (μ = 0.02) the van leaving at about 12 m/s would need 12/(0.02 g) ≈ 60 s,
+    // so its trajectory is cut and the answer must say so.
+    assert!(p.rest_not_stopped(&s).is_empty());
+    s.road_friction = 0.02;
+    assert!(!p.rest_not_stopped(&s).is_empty());
 }
 
 fn assert_bad(out: &Output, needles: &[&str]) {
