@@ -2461,7 +2461,7 @@ impl Problem {
     }
 
     /// The vehicles whose simulated trajectory to rest at state `s` has not
-    /// stopped by [`super::rest::FIT_MAX_TIME`]: their predicted "rest" pose
+    /// stopped by `rest::FIT_MAX_TIME` (30 s): their predicted "rest" pose
     /// is where the run was cut, not a rest position.
     pub fn rest_not_stopped(&self, s: &State) -> Vec<usize> {
         let o = self.outcome(s);

@@ -124,7 +124,7 @@ impl RestModel {
         )
     }
 
-    /// The rest pose only (real numbers), or the pose at [`FIT_MAX_TIME`]
+    /// The rest pose only (real numbers), or the pose at `FIT_MAX_TIME`
     /// where the vehicle has not stopped by then; NaN where the run fails.
     pub fn pose(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> [f64; 3] {
         match self.trajectory(body, h, input) {
