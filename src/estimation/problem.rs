@@ -2464,6 +2464,9 @@ impl Problem {
     /// stopped by `rest::FIT_MAX_TIME` (30 s): their predicted "rest" pose
     /// is where the run was cut, not a rest position.
     pub fn rest_not_stopped(&self, s: &State) -> Vec<usize> {
+        if self.rest_models.iter().all(Option::is_none) {
+            return Vec::new();
+        }
         let o = self.outcome(s);
         (0..2)
             .filter(|&i| {
