@@ -2181,20 +2181,18 @@ impl Problem {
     /// fixed object's terms are zero (the limit 1/m, 1/I → 0). `None` where a
     /// vehicle's contact point is unknown.
     fn compliance(&self, s: &State) -> Option<[f64; 3]> {
+        use crate::physics::planar::{PlanarBody, compliance};
         let f = self.frame(s);
-        let mut k = [0.0; 3];
-        for i in 0..2 {
+        let mut bodies = [PlanarBody::fixed(); 2];
+        for (i, pb) in bodies.iter_mut().enumerate() {
             let b = &s.bodies[i];
-            if b.fixed {
-                continue;
+            if !b.fixed {
+                let r = f.to_ntb(&frame::to_ground(s.headings[i], &b.contact?));
+                *pb = PlanarBody::vehicle(b.mass, b.inertia.z, nalgebra::Vector2::new(r.x, r.y));
             }
-            let r = f.to_ntb(&frame::to_ground(s.headings[i], &b.contact?));
-            let inv_i = 1.0 / b.inertia.z;
-            k[0] += b.inverse_mass() + r.y * r.y * inv_i;
-            k[1] -= r.x * r.y * inv_i;
-            k[2] += b.inverse_mass() + r.x * r.x * inv_i;
         }
-        Some(k)
+        let k = compliance(&bodies);
+        Some([k[(0, 0)], k[(0, 1)], k[(1, 1)]])
     }
 
     /// Planar model: the plan-view compliance at outer parameters `outer`

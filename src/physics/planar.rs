@@ -220,6 +220,22 @@ pub struct PlanarImpact {
     pub before: [PlanarState; 2],
 }
 
+/// The plan-view compliance K (P4) of two bodies at their impact centres:
+/// `K = Σ_i [[1/m_i + r_it²/I_i, −r_in r_it/I_i], [−r_in r_it/I_i, 1/m_i +
+/// r_in²/I_i]]`, a fixed object's terms zero (the limit 1/m, 1/I → 0).
+pub fn compliance(bodies: &[PlanarBody; 2]) -> Matrix2<f64> {
+    bodies.iter().fold(Matrix2::zeros(), |k, b| {
+        let (rn, rt) = (b.contact.x, b.contact.y);
+        let (im, ii) = (b.inverse_mass(), b.inverse_yaw_inertia());
+        k + Matrix2::new(
+            im + rt * rt * ii,
+            -rn * rt * ii,
+            -rn * rt * ii,
+            im + rn * rn * ii,
+        )
+    })
+}
+
 fn finite2(v: &Vector2<f64>) -> bool {
     v.x.is_finite() && v.y.is_finite()
 }
@@ -334,16 +350,7 @@ impl PlanarImpact {
     /// [−r_in r_it/I_i, 1/m_i + r_in²/I_i]]`; a fixed object's terms are
     /// zero (the limit 1/m, 1/I → 0), so K is the vehicle's own.
     pub fn compliance(&self) -> Matrix2<f64> {
-        self.bodies.iter().fold(Matrix2::zeros(), |k, b| {
-            let (rn, rt) = (b.contact.x, b.contact.y);
-            let (im, ii) = (b.inverse_mass(), b.inverse_yaw_inertia());
-            k + Matrix2::new(
-                im + rt * rt * ii,
-                -rn * rt * ii,
-                -rn * rt * ii,
-                im + rn * rn * ii,
-            )
-        })
+        compliance(&self.bodies)
     }
 
     /// Post-impact states under the impulse `s = (S_n, S_t)` on vehicle 2 (P3):
