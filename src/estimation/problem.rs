@@ -1741,11 +1741,21 @@ impl Problem {
 
     /// The prediction of every used measurement at state `s`.
     pub fn predict(&self, s: &State) -> DVector<f64> {
+        self.predict_rows(s, true)
+    }
+
+    /// [`Self::predict`], with `nonlinear` false the rows that are not
+    /// affine in the inner block left at their measured values (what
+    /// [`Self::inner_affine`] needs: no trajectory is simulated for it).
+    /// A vehicle's rest pose is simulated once for its x, y and heading rows.
+    fn predict_rows(&self, s: &State, nonlinear: bool) -> DVector<f64> {
         let o = self.outcome(s);
         let closing = o.closing();
+        let poses: [std::cell::OnceCell<[f64; 3]>; 2] = Default::default();
         DVector::from_iterator(
             self.measurements.len(),
             self.measurements.iter().map(|m| match m.observable {
+                o if !nonlinear && !self.is_affine(o) => m.value,
                 Observable::Velocity {
                     vehicle,
                     frame: f,
@@ -1818,8 +1828,9 @@ impl Problem {
                 Observable::Rest { vehicle, axis } => {
                     let v = o.after[vehicle].motion.velocity;
                     let w = o.after[vehicle].rates[2].unwrap_or(f64::NAN);
-                    let pose = self.rest_pose(s, vehicle, [v.x, v.y, w, s.road_friction]);
-                    rest_prediction(pose, axis, m.value)
+                    let pose = poses[vehicle]
+                        .get_or_init(|| self.rest_pose(s, vehicle, [v.x, v.y, w, s.road_friction]));
+                    rest_prediction(*pose, axis, m.value)
                 }
             }),
         )
@@ -1883,12 +1894,12 @@ impl Problem {
     pub fn inner_affine(&self, outer: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
         let k = self.inner.len();
         let zero = vec![0.0; k];
-        let mut c = self.predict(&self.state(outer, &zero));
+        let mut c = self.predict_rows(&self.state(outer, &zero), false);
         let mut a = DMatrix::zeros(self.measurements.len(), k);
         for j in 0..k {
             let mut e = zero.clone();
             e[j] = 1.0;
-            let col = self.predict(&self.state(outer, &e)) - &c;
+            let col = self.predict_rows(&self.state(outer, &e), false) - &c;
             a.set_column(j, &col);
         }
         for (r, m) in self.measurements.iter().enumerate() {
