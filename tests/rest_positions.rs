@@ -95,6 +95,55 @@ fn rest_jacobian_matches_central_differences() {
     assert_eq!(checked, 2 * 3 * 4 * 3);
 }
 
+/// The straight-line stand-in the global scan ranks with: by hand, a CG
+/// leaving at (6, 8) m/s (10 m/s) with μ = 0.5 slides d = v²/(2μg) =
+/// 100/(2 · 0.5 · 9.80665) = 10.1972 m along (0.6, 0.8) and turns by
+/// ω v/(2μg) = 2 · 10/9.80665 = 2.0394 rad; its Jacobian matches central
+/// differences of itself at three inputs.
+#[test]
+fn straight_line_stand_in_is_the_runout_formula_with_its_jacobian() {
+    let c = case::read(Path::new("cases/forward-rest.toml")).unwrap();
+    let poi = c.scene.point_of_impact.unwrap();
+    let v = &c.vehicles[0];
+    let m = rest_model(v.chassis.unwrap(), poi);
+    let h = v.heading.known().unwrap();
+    let p0 = m.start_position(&v.body, h);
+    let (pose, _) = m.straight_line(&v.body, h, [6.0, 8.0, 2.0, 0.5]);
+    let d = 100.0 / (2.0 * 0.5 * 9.80665);
+    assert!((pose[0] - p0[0] - 0.6 * d).abs() < 1e-9, "{pose:?}");
+    assert!((pose[1] - p0[1] - 0.8 * d).abs() < 1e-9, "{pose:?}");
+    assert!(
+        (pose[2] - h - 2.0 * 10.0 / 9.80665).abs() < 1e-9,
+        "{pose:?}"
+    );
+    let mut checked = 0;
+    for input in [
+        [6.0, 8.0, 2.0, 0.5],
+        [-3.0, 0.5, -1.0, 0.8],
+        [0.2, -7.0, 0.0, 0.3],
+    ] {
+        let (_, jac) = m.straight_line(&v.body, h, input);
+        for k in 0..4 {
+            let step = 1e-6 * (1.0 + input[k].abs());
+            let (mut up, mut down) = (input, input);
+            up[k] += step;
+            down[k] -= step;
+            let (pu, _) = m.straight_line(&v.body, h, up);
+            let (pd, _) = m.straight_line(&v.body, h, down);
+            for a in 0..3 {
+                let fd = (pu[a] - pd[a]) / (2.0 * step);
+                assert!(
+                    (jac[a][k] - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
+                    "{input:?} ∂pose[{a}]/∂input[{k}]: {} vs {fd}",
+                    jac[a][k]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 36);
+}
+
 /// `forward --evidence rest --evidence-only` writes a case with rest poses
 /// only (no post-impact velocities), which validates, and whose residuals
 /// at the true state are zero: the forward run and the fit place the CG at

@@ -116,6 +116,9 @@ struct RestMaps {
     last: RefCell<Option<([f64; 4], super::rest::RestJacobian)>>,
     /// The last value-only evaluation.
     last_value: RefCell<Option<([f64; 4], [f64; 3])>>,
+    /// Whether the straight-line stand-in replaces the trajectory
+    /// ([`InnerMaps::with_stand_in`]).
+    stand_in: bool,
 }
 
 impl RestMaps {
@@ -127,9 +130,12 @@ impl RestMaps {
         {
             return *r;
         }
-        let r = self
-            .model
-            .pose_and_jacobian(&self.body, self.heading, input);
+        let r = if self.stand_in {
+            self.model.straight_line(&self.body, self.heading, input)
+        } else {
+            self.model
+                .pose_and_jacobian(&self.body, self.heading, input)
+        };
         *self.last.borrow_mut() = Some((input, r));
         r
     }
@@ -198,6 +204,7 @@ impl InnerMaps {
                 heading: s.headings[i],
                 last: RefCell::new(None),
                 last_value: RefCell::new(None),
+                stand_in: false,
             })
         });
         Self {
@@ -209,6 +216,16 @@ impl InnerMaps {
             friction: rows[25].clone(),
             rest,
         }
+    }
+
+    /// The same maps with the rest poses predicted by the straight-line
+    /// stand-in ([`super::rest::RestModel::straight_line`]) instead of the
+    /// trajectories: what the global scan ranks its grid with.
+    pub fn with_stand_in(mut self) -> Self {
+        for r in self.rest.iter_mut().flatten() {
+            r.stand_in = true;
+        }
+        self
     }
 
     /// Planar model: μ/μ₀ at the impact centre and its exact gradient, from
@@ -261,7 +278,11 @@ impl InnerMaps {
             {
                 return Some(super::problem::rest_prediction(*pose, axis, measured));
             }
-            let pose = r.model.pose(&r.body, r.heading, input);
+            let pose = if r.stand_in {
+                r.model.straight_line(&r.body, r.heading, input).0
+            } else {
+                r.model.pose(&r.body, r.heading, input)
+            };
             *r.last_value.borrow_mut() = Some((input, pose));
             return Some(super::problem::rest_prediction(pose, axis, measured));
         }

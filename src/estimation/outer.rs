@@ -78,12 +78,27 @@ struct OuterCost<'a> {
     /// a penalty instead of its SQP, and Gauss–Newton stops after
     /// [`SCREEN_GN_STEPS`] steps. The local runs and the answer are exact.
     screening: Cell<bool>,
+    /// The rest poses predicted by the straight-line stand-in instead of
+    /// the trajectories (always while `screening`; alone, the first stage of
+    /// each local run of a problem with rest poses, [`search_in`]). Its χ²
+    /// is not the problem's, so no answer is taken from it.
+    stand_in: Cell<bool>,
+    /// Gauss–Newton of the inner block stops when a step moves no inner
+    /// parameter by more than this, relative to `1 + |q|`: 10⁻¹³, and
+    /// [`REST_GN_MOVED`] where rest poses are measured.
+    gn_moved: f64,
     /// The lowest exact χ² evaluated inside the box, with its inner
     /// solution: the inner block is warm-started, so where it has more than
     /// one local minimum a second solve at the same outer point can land in
     /// another; the answer keeps the best pair found (`finish`).
     best: RefCell<Option<(Vec<f64>, InnerSolution)>>,
 }
+
+/// The inner Gauss–Newton's step tolerance where rest poses are measured:
+/// every step simulates the trajectories (eight runs in dual numbers), and
+/// a relative step of 10⁻⁹ moves χ² by far less than the outer search's
+/// own tolerance (a relative decrease of 10⁻⁹).
+const REST_GN_MOVED: f64 = 1e-9;
 
 /// Gauss–Newton steps of the inner block while the global scan ranks the grid.
 const SCREEN_GN_STEPS: usize = 6;
@@ -258,6 +273,11 @@ impl OuterCost<'_> {
         let p = &self.problem;
         let k = p.inner.len();
         let maps = InnerMaps::new(p, outer);
+        let maps = if self.screening.get() || self.stand_in.get() {
+            maps.with_stand_in()
+        } else {
+            maps
+        };
         // Predictions and, for the rows that are not affine, tangents at q.
         let linearise = |q: &DVector<f64>| -> (DVector<f64>, DMatrix<f64>, DVector<f64>) {
             let mut pred = a * q + c;
@@ -444,7 +464,7 @@ impl OuterCost<'_> {
             chi2 = c2;
             a_lin = a2;
             c_lin = c2_lin;
-            if moved <= 1e-13 || (decrease <= 1e-15 * (1.0 + chi2) && moved <= 1e-11) {
+            if moved <= self.gn_moved || (decrease <= 1e-15 * (1.0 + chi2) && moved <= 1e-11) {
                 break;
             }
         }
@@ -512,7 +532,7 @@ impl OuterCost<'_> {
         } else {
             1e300
         };
-        if chi2 < 1e300 && excess == 0.0 && !self.screening.get() {
+        if chi2 < 1e300 && excess == 0.0 && !self.screening.get() && !self.stand_in.get() {
             let mut best = self.best.borrow_mut();
             if best.as_ref().is_none_or(|(_, b)| chi2 < b.chi2) {
                 *best = Some((u.to_vec(), sol));
@@ -610,6 +630,12 @@ impl<'a> OuterCost<'a> {
             evaluations: Cell::new(0),
             qp_solves: Cell::new(0),
             screening: Cell::new(false),
+            stand_in: Cell::new(false),
+            gn_moved: if problem.rest_models.iter().any(Option::is_some) {
+                REST_GN_MOVED
+            } else {
+                1e-13
+            },
         }
     }
 
@@ -806,6 +832,14 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         }
     }
 
+    // 3. Where both rest poses are measured, a start from physics first:
+    //    the straight-line run-out formula's post-impact velocities and
+    //    momentum (`momentum_start`).
+    let mut starts: Vec<Vec<f64>> = starts.iter().map(|s| centre(s)).collect();
+    if let Some(outer) = momentum_start(problem, &cost.to_outer(&nominal).0) {
+        starts.insert(0, cost.to_unit(&outer));
+    }
+
     let mut counters = Counters::default();
     let steps: Vec<f64> = (0..problem.outer.len())
         .map(|j| {
@@ -816,29 +850,54 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
             }
         })
         .collect();
-    let mut best: Option<(Vec<f64>, f64)> = None;
+    let mut best: Option<(Vec<f64>, f64, bool)> = None;
     let mut minima: Vec<(Vec<f64>, f64)> = Vec::new();
-    for s in &starts {
-        let start = centre(s);
+    let has_rest = problem.rest_models.iter().any(Option::is_some);
+    for start in &starts {
+        // With rest poses, the local run first settles on the straight-line
+        // stand-in (no simulation), then goes on with the trajectories from
+        // there: the stand-in's optimum lies near the trajectories' one.
+        let staged;
+        let start = if has_rest && method == Local::LevenbergMarquardt {
+            cost.stand_in.set(true);
+            let near = levenberg_marquardt(&cost, start, settings.lm_iterations, &mut counters);
+            cost.stand_in.set(false);
+            cost.last.borrow_mut().take();
+            staged = near.unwrap_or_else(|| start.clone());
+            &staged
+        } else {
+            start
+        };
         let lm = match method {
+            // With rest poses each evaluation simulates trajectories: a
+            // Levenberg–Marquardt run that does not settle ends at its last
+            // point, and only the best start is polished by Nelder–Mead
+            // below (a Nelder–Mead run from every start costs 10⁵ runs).
+            Local::LevenbergMarquardt if has_rest => {
+                levenberg_marquardt_run(&cost, start, settings.lm_iterations, &mut counters)
+            }
             Local::LevenbergMarquardt => {
-                levenberg_marquardt(&cost, &start, settings.lm_iterations, &mut counters)
+                levenberg_marquardt(&cost, start, settings.lm_iterations, &mut counters)
+                    .map(|u| (u, true))
             }
             Local::NelderMead => None,
         };
-        let (u, c) = match lm {
-            Some(u) => {
+        let (u, c, settled) = match lm {
+            Some((u, settled)) => {
                 let c = cost.chi2(&u);
-                (u, c)
+                (u, c, settled)
             }
-            None => local(&cost, &start, &steps, settings, &mut counters),
+            None => {
+                let (u, c) = local(&cost, start, &steps, settings, &mut counters);
+                (u, c, false)
+            }
         };
         minima.push((u.clone(), c));
-        if best.as_ref().is_none_or(|(_, bc)| c < *bc) {
-            best = Some((u, c));
+        if best.as_ref().is_none_or(|(_, bc, _)| c < *bc) {
+            best = Some((u, c, settled));
         }
     }
-    let (u, c) = best.expect("the scan yields at least one start");
+    let (u, c, settled) = best.expect("the scan yields at least one start");
     let near: Vec<Vec<f64>> = minima
         .into_iter()
         .filter(|(v, cv)| *cv <= c + super::stats::DELTA_CHI2_1_95 && *v != u)
@@ -846,6 +905,12 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         .collect();
     let small: Vec<f64> = steps.iter().map(|s| 0.1 * s).collect();
     let mut found = match method {
+        // With rest poses, a Levenberg–Marquardt answer that converged is
+        // the answer: the polish costs as much as the search (each
+        // evaluation simulates the trajectories), and the rest rows are
+        // smooth (`docs/trajectory.md`, "Integration"). One that did not
+        // is polished as below.
+        Local::LevenbergMarquardt if has_rest && settled => finish(&cost, u, true, counters),
         // One Nelder–Mead polish with a small simplex certifies the LM
         // answer (a kink of the cost, a constraint switching on, where LM's
         // local model is wrong) and says whether the search converged.
@@ -870,6 +935,60 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         })
         .collect();
     found
+}
+
+/// The start from physics where both vehicles' rest poses are measured
+/// (`docs/trajectory.md`, "Rest positions in the fit"): the straight-line
+/// run-out formula gives each vehicle's post-impact CG velocity `v'ᵢ`
+/// ([`super::rest::RestModel::runout_start`], at the friction's prior), the
+/// conservation of momentum `m₁v₁ + m₂v₂ = m₁v'₁ + m₂v'₂` in plan view,
+/// with each `vᵢ` along its heading, the two speeds (a 2 × 2 linear
+/// system, singular only for parallel headings), and the impulse on vehicle 2
+/// is `m₂(v'₂ − v₂)`, horizontal. Returns the outer values of that state
+/// (`nominal` the outer values the rest is taken at); `None` where a rest
+/// pose is missing, the headings are parallel or the impulse vanishes.
+fn momentum_start(problem: &Problem, nominal: &[f64]) -> Option<Vec<f64>> {
+    let [Some(r1), Some(r2)] = &problem.rest_models else {
+        return None;
+    };
+    let mut s = problem.state(nominal, &[]);
+    let mu = s.road_friction;
+    if !(mu.is_finite() && mu > 0.0) {
+        return None;
+    }
+    let post = [(0, r1), (1, r2)].map(|(i, r)| {
+        let v = r.runout_start(&s.bodies[i], s.headings[i], mu);
+        nalgebra::Vector2::new(v[0], v[1])
+    });
+    let m = [s.bodies[0].mass, s.bodies[1].mass];
+    let e = s.headings.map(|h| nalgebra::Vector2::new(h.cos(), h.sin()));
+    let p = post[0] * m[0] + post[1] * m[1];
+    let a = nalgebra::Matrix2::from_columns(&[e[0] * m[0], e[1] * m[1]]);
+    if a.determinant().abs() <= 1e-6 * m[0] * m[1] {
+        return None;
+    }
+    let speeds = a.lu().solve(&p)?;
+    for i in 0..2 {
+        let b = problem.param(ParamKind::Speed(i));
+        s.speeds[i] = b.map_or(s.speeds[i], |b| speeds[i].clamp(b.lower, b.upper));
+    }
+    let received = (post[1] - e[1] * s.speeds[1]) * m[1];
+    if !(received.norm() > 0.0 && received.iter().all(|x| x.is_finite())) {
+        return None;
+    }
+    let ground = nalgebra::Vector3::new(received.x, received.y, 0.0);
+    let ntb = problem.frame(&s).to_ntb(&ground);
+    s.set_impulse(ntb);
+    // The state's impulse may be the one on vehicle 1 (`model::impulse_sign`).
+    if problem.impulse_on_vehicle2(&s).dot(&ntb) < 0.0 {
+        s.set_impulse(-ntb);
+    }
+    let (outer, _) = problem.values(&s);
+    outer
+        .iter()
+        .zip(&problem.outer)
+        .all(|(v, b)| v.is_finite() && *v >= b.lower && *v <= b.upper)
+        .then_some(outer)
 }
 
 /// Refines the outer parameters from `start` (outer values, SI), no global
@@ -1079,6 +1198,20 @@ fn levenberg_marquardt(
     max_iters: usize,
     counters: &mut Counters,
 ) -> Option<Vec<f64>> {
+    match levenberg_marquardt_run(cost, u0, max_iters, counters)? {
+        (u, true) => Some(u),
+        _ => None,
+    }
+}
+
+/// [`levenberg_marquardt`]'s last point and whether it converged; `None`
+/// where it could not start.
+fn levenberg_marquardt_run(
+    cost: &OuterCost,
+    u0: &[f64],
+    max_iters: usize,
+    counters: &mut Counters,
+) -> Option<(Vec<f64>, bool)> {
     let solver = LevenbergMarquardt::unit(u0.len(), LmSettings::default());
     let res = Executor::new(Projected::new(cost), solver)
         .configure(|s| s.param(u0.to_vec()).max_iters(max_iters as u64))
@@ -1091,9 +1224,8 @@ fn levenberg_marquardt(
     }
     counters.local_runs += 1;
     counters.iterations += state.get_iter();
-    exit.is_some_and(Exit::converged)
-        .then(|| state.get_param().cloned())
-        .flatten()
+    let u = state.get_param().cloned()?;
+    Some((u, exit.is_some_and(Exit::converged)))
 }
 
 /// The search has converged when its final polish improves χ² by at most

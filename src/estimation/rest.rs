@@ -165,6 +165,38 @@ impl RestModel {
         (pose, jac)
     }
 
+    /// The straight-line stand-in for the rest pose, with its exact
+    /// Jacobian over `(v'_x, v'_y, ω'_z, μ)`: the CG slides along its
+    /// post-impact velocity at the constant deceleration `a = μ g` for
+    /// `d = v²/(2a)`, and turns by Marquard's `Δψ = ω v/(2a)`
+    /// (`docs/evidence.md`, the run-out and rotation formulas), so
+    /// `x = x₀ + v_x v/(2a)`, `y = y₀ + v_y v/(2a)`, `ψ = h + ω v/(2a)`.
+    /// The global scan ranks its grid with it (no simulation); the local
+    /// search and the answer use the trajectories (`docs/trajectory.md`,
+    /// "Rest positions in the fit").
+    pub fn straight_line(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> RestJacobian {
+        let p0 = self.start_position(body, h);
+        let [vx, vy, w, mu] = input;
+        let a2 = 2.0 * mu * crate::physics::runout::G;
+        // |v| has no gradient at 0: there the run-out is 0 and its
+        // gradient is taken at a speed of 1 mm/s along x.
+        let v = vx.hypot(vy);
+        let (ux, uy) = if v > 1e-3 {
+            (vx / v, vy / v)
+        } else {
+            (1.0, 0.0)
+        };
+        let k = v / a2;
+        let pose = [p0[0] + vx * k, p0[1] + vy * k, h + w * k];
+        // ∂(c k)/∂v_j = (c ∂v/∂v_j + v ∂c/∂v_j)/a2, ∂k/∂μ = −k/μ.
+        let jac = [
+            [(vx * ux + v) / a2, vx * uy / a2, 0.0, -vx * k / mu],
+            [vy * ux / a2, (vy * uy + v) / a2, 0.0, -vy * k / mu],
+            [w * ux / a2, w * uy / a2, k, -w * k / mu],
+        ];
+        (pose, jac)
+    }
+
     /// Start values from the straight-line run-out formula
     /// (`physics::runout`, `docs/evidence.md`): the post-impact CG velocity
     /// along the line from the CG at separation to the measured rest, of
