@@ -8,7 +8,7 @@
 //! documents had when they were assembled as sorted `serde_json` maps (as
 //! `tests/json_schema.rs` checks for `reconstruct` and `forward`). A key
 //! removed or renamed fails here; a key added must be added to the lists
-//! (and to the docs).
+//! (and to the docs): `schema_version` (docs/output.md) was added so.
 
 use std::collections::BTreeSet;
 use std::io::Cursor;
@@ -91,6 +91,7 @@ fn under(path: &str, section: &str) -> bool {
 #[test]
 fn validate_keeps_todays_keys() {
     let doc = precrash_json(&["validate", "cases/seed-table1.toml", "--json"]);
+    assert_eq!(doc["schema_version"], 1, "validate: schema_version");
     compare("validate seed-table1", &doc, VALIDATE_SEED_TABLE1, |_| true);
 }
 
@@ -105,6 +106,7 @@ fn validate_fixed_object_sections_keep_todays_keys() {
 #[test]
 fn fit_theta_keeps_todays_keys() {
     let doc = precrash_json(&["fit-theta", "cases/runs", "--group-by", "dir", "--json"]);
+    assert_eq!(doc["schema_version"], 1, "fit-theta: schema_version");
     compare("fit-theta cases/runs", &doc, FIT_THETA, |_| true);
 }
 
@@ -261,6 +263,7 @@ const VALIDATE_SEED_TABLE1: &[&str] = &[
     "pdof_deg[]",
     "physics_failed",
     "restitution",
+    "schema_version",
     "theta",
     "theta.sigma",
     "theta.value",
@@ -293,6 +296,7 @@ const VALIDATE_FIXED_OBJECT: &[&str] = &[
 /// `fit-theta cases/runs --group-by dir --json`: the run lines and the
 /// pooled object with its groups.
 const FIT_THETA: &[&str] = &[
+    "schema_version",
     "pooled",
     "pooled.common",
     "pooled.common.chi2",

@@ -272,7 +272,12 @@ fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
         })
     };
     match c.format {
-        Format::Json => write!(out, "{{\n\"runs\": [").map_err(io)?,
+        Format::Json => write!(
+            out,
+            "{{\n\"schema_version\": {},\n\"runs\": [",
+            output::SCHEMA_VERSION
+        )
+        .map_err(io)?,
         Format::Csv => write!(out, "{}", output::csv_header_line()).map_err(io)?,
         Format::Text => write!(out, "{}", output::text_header()).map_err(io)?,
     }

@@ -15,6 +15,11 @@ use super::validate::{Check, LineOfAction, Report};
 use crate::csv_out;
 use crate::units;
 
+/// The version of the `validate --json` and `fit-theta --json` documents,
+/// their `schema_version` key: the one version of precrash's JSON
+/// documents, [`crate::report::json::SCHEMA_VERSION`].
+pub use crate::report::json::SCHEMA_VERSION;
+
 fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
@@ -769,6 +774,7 @@ struct ValidateDoc<'a> {
     pdof_deg: [f64; 2],
     physics_failed: bool,
     restitution: Option<Vs>,
+    schema_version: u32,
     theta: Vs,
     theta_b: Option<Vs>,
     truth: Option<TruthOut>,
@@ -847,6 +853,7 @@ impl<'a> ValidateDoc<'a> {
             pdof_deg: run.pdof_deg,
             physics_failed: r.physics_failed(),
             restitution: Vs::opt(run.restitution.as_ref(), 1.0),
+            schema_version: SCHEMA_VERSION,
             theta: Vs::of(&run.theta, 1.0),
             theta_b: Vs::opt(run.theta_b.as_ref(), 1.0),
             truth: run.truth,

@@ -25,9 +25,10 @@ use crate::forward::ImpulseSource;
 use crate::physics::{Collision, Motion, VehicleOutcome};
 use crate::units;
 
-/// The version of the `reconstruct --json` and `forward --json` documents,
-/// their `schema_version` key: raised when a key is removed or changes
-/// meaning (new keys may be added within a version).
+/// The version of precrash's JSON documents (`reconstruct --json`,
+/// `forward --json`, `validate --json` and `fit-theta --json`), their
+/// `schema_version` key: raised when a key is removed or changes meaning
+/// in any of them (new keys may be added within a version).
 pub const SCHEMA_VERSION: u32 = 1;
 
 /// The `reconstruct --json` document of `r`, as a JSON value.
