@@ -592,6 +592,12 @@ fn a_bad_row_stops_the_run_unless_skipped() {
         "{err}"
     );
     assert!(!err.contains("panicked"));
+    // Nothing of the good row before it is printed: the input is checked first.
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let out = precrash(&["fit-theta", p, "--json", "--skip-bad"]);
     assert_eq!(out.status.code(), Some(0));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -600,6 +606,95 @@ fn a_bad_row_stops_the_run_unless_skipped() {
     assert_eq!(v["runs"].as_array().unwrap().len(), 2);
     assert_eq!(v["pooled"]["runs"], 2);
     assert_eq!(v["runs"][1]["source"], format!("{p}:6"));
+}
+
+/// Bad input after good input, in every output form and in every kind of
+/// input (a row of a CSV, a case file in a directory, a CSV after good case
+/// files, a CSV read through a FIFO): exit 2 with the file and the line or
+/// key named, and nothing on stdout, not even the header. Every input is
+/// read and checked before the first byte is written.
+#[test]
+fn bad_input_prints_nothing_before_its_error() {
+    let d = dir("nothing-before");
+    let row = one_row();
+    let bad_row = with_field(&row, "izz2", "heavy");
+    // 200 good rows, then the bad one (line 202).
+    let good: Vec<String> = (0..200).map(|_| row.clone()).collect();
+    let csv = d.join("runs.csv");
+    std::fs::write(
+        &csv,
+        format!("{}\n{}\n{bad_row}\n{row}\n", header(), good.join("\n")),
+    )
+    .unwrap();
+    // A directory of cases: good ones, then one that is not a protocol
+    // (sorted last).
+    let cases = d.join("cases");
+    std::fs::create_dir_all(&cases).unwrap();
+    let seed = std::fs::read_to_string(root().join("cases/seed-table1.toml")).unwrap();
+    for k in 0..3 {
+        std::fs::write(cases.join(format!("a{k}.toml")), &seed).unwrap();
+    }
+    std::fs::write(
+        cases.join("z-bad.toml"),
+        seed.replacen("mass = 2895.0", "mass = -2895.0", 1),
+    )
+    .unwrap();
+    let good_csv = d.join("good.csv");
+    std::fs::write(&good_csv, format!("{}\n{row}\n", header())).unwrap();
+    let (c, k, g) = (
+        csv.to_str().unwrap(),
+        cases.to_str().unwrap(),
+        good_csv.to_str().unwrap(),
+    );
+    let shipped = root().join("cases/runs");
+    let shipped = shipped.to_str().unwrap();
+    for (inputs, says) in [
+        (vec![c], format!("{c}: line 202, column `izz2`")),
+        (vec![k], "z-bad.toml: key `vehicles[0].mass`".to_string()),
+        (vec![shipped, g, c], format!("{c}: line 202, column `izz2`")),
+    ] {
+        for form in [None, Some("--json"), Some("--csv")] {
+            let mut args = vec!["fit-theta"];
+            args.extend(&inputs);
+            args.extend(form);
+            let out = precrash(&args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains(&says), "{args:?}: {err}");
+            assert!(
+                out.stdout.is_empty(),
+                "{args:?} printed before failing:\n{}",
+                String::from_utf8_lossy(&out.stdout)
+            );
+        }
+    }
+    // With --skip-bad the same inputs are fitted without the bad row and file.
+    let out = precrash(&["fit-theta", c, k, "--json", "--skip-bad"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pooled"]["runs"], 201 + 3);
+    // A FIFO cannot be read twice: it is read once, held, checked and fitted.
+    let fifo = d.join("fifo.csv");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        for (text, code) in [
+            (format!("{}\n{row}\n{bad_row}\n", header()), 2),
+            (format!("{}\n{row}\n{row}\n", header()), 0),
+        ] {
+            let f = fifo.clone();
+            // Opening a FIFO for writing waits for the reader.
+            std::thread::spawn(move || std::fs::write(f, text));
+            let out = precrash(&["fit-theta", fifo.to_str().unwrap(), "--csv", "--quiet"]);
+            assert_eq!(out.status.code(), Some(code));
+            let lines = String::from_utf8_lossy(&out.stdout).lines().count();
+            assert_eq!(
+                lines,
+                if code == 0 { 3 } else { 0 },
+                "header and two rows, or nothing"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// An implausible but accepted value (`Case::warnings`) is a warning on

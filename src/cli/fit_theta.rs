@@ -5,9 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use precrash::case;
-use precrash::protocol::batch::{self, BatchError, CASE_GROUPS, Event, Options};
-use precrash::protocol::csv::CsvRuns;
+use precrash::protocol::batch::{self, BatchError, CASE_GROUPS, Event, InputError, Options};
+use precrash::protocol::csv::{CsvError, CsvRuns};
 use precrash::protocol::output;
 use precrash::protocol::pool::Pools;
 
@@ -229,32 +228,63 @@ pub fn run(args: FitThetaArgs) -> ExitCode {
     }
 }
 
-/// The warnings of case files (unusual values, [`case::Case::warnings`]), in
-/// the order of `paths`, for printing as `reconstruct` prints them. The
-/// batch reads the files again to fit them and reports the ones it cannot
-/// read; as it stops at the first of those unless `--skip-bad`, so do the
-/// warnings.
-fn case_warnings(paths: &[PathBuf], skip_bad: bool) -> Vec<String> {
-    use rayon::prelude::*;
-    let read: Vec<Option<Vec<String>>> = paths
-        .par_iter()
-        .map(|p| case::read(p).ok().map(|c| c.warnings))
-        .collect();
+/// Whether `path` can be read a second time: a regular file (not a FIFO or
+/// a device, whose text is gone once read).
+fn rereadable(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.is_file())
+}
+
+/// Reads and checks every input as the batch will ([`batch::check_cases`],
+/// [`batch::check_csv`]), before anything is written: bad input stops here
+/// with stdout empty. Returns the case files' warnings, and per input the
+/// text of a CSV that cannot be read twice (a FIFO), held for the fit.
+#[allow(clippy::type_complexity)]
+fn check_all(
+    c: &Config,
+    bar: Option<&ProgressBar>,
+) -> Result<(Vec<String>, Vec<Option<Vec<u8>>>), InputError> {
     let mut warnings = Vec::new();
-    for r in read {
-        match r {
-            Some(w) => warnings.extend(w),
-            None if skip_bad => {}
-            None => break,
+    let mut held = Vec::new();
+    let mut done = 0u64;
+    for (input, size) in c.inputs.iter().zip(&c.sizes) {
+        let mut progress = |bytes: u64| {
+            if let Some(b) = bar {
+                b.set_position(done + bytes);
+            }
+        };
+        match input {
+            Input::Cases(paths) => {
+                warnings.extend(batch::check_cases(paths, &c.options, &mut progress)?);
+                held.push(None);
+            }
+            Input::Csv(path) if rereadable(path) => {
+                let mut csv = CsvRuns::open(path).map_err(InputError::from)?;
+                batch::check_csv(&mut csv, &c.options, &mut progress)?;
+                held.push(None);
+            }
+            Input::Csv(path) => {
+                let text = std::fs::read(path).map_err(|source| {
+                    InputError::from(CsvError::Io {
+                        file: path.clone(),
+                        source,
+                    })
+                })?;
+                let mut csv = CsvRuns::from_reader(text.as_slice(), path)?;
+                batch::check_csv(&mut csv, &c.options, &mut progress)?;
+                held.push(Some(text));
+            }
         }
+        done += size;
     }
-    warnings
+    Ok((warnings, held))
 }
 
 /// Fits every input, writing as it goes; returns the number of runs pooled.
 fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
+    // Each input is read twice: checked, then fitted.
+    let total: u64 = c.sizes.iter().sum();
     let bar = (!c.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(c.sizes.iter().sum());
+        let b = ProgressBar::new(2 * total);
         b.set_style(
             ProgressStyle::with_template("{bar:40} {bytes}/{total_bytes} ({bytes_per_sec}, {eta})")
                 .expect("a valid template"),
@@ -271,6 +301,20 @@ fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
             source: e,
         })
     };
+    // Nothing is written before every input has been read and checked.
+    let (warnings, held) = match check_all(c, bar.as_ref()) {
+        Ok(checked) => checked,
+        Err(e) => {
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            return Err(Stop::Bad(e.to_string()));
+        }
+    };
+    match &bar {
+        Some(b) => b.suspend(|| super::warn(&warnings)),
+        None => super::warn(&warnings),
+    }
     match c.format {
         Format::Json => write!(
             out,
@@ -284,8 +328,8 @@ fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
     let mut pools = Pools::default();
     let mut first = true;
     let mut skipped = 0usize;
-    let mut done_bytes = 0u64;
-    for (input, size) in c.inputs.iter().zip(&c.sizes) {
+    let mut done_bytes = total;
+    for ((input, size), text) in c.inputs.iter().zip(&c.sizes).zip(&held) {
         let mut emit = |e: Event| -> std::io::Result<()> {
             match e {
                 Event::Run(f) => {
@@ -307,24 +351,27 @@ fn fit_all(c: &Config, mut out: Output) -> Result<usize, Stop> {
             }
             Ok(())
         };
-        let r = match input {
-            Input::Cases(paths) => {
-                let warnings = case_warnings(paths, c.options.skip_bad);
-                match &bar {
-                    Some(b) => b.suspend(|| super::warn(&warnings)),
-                    None => super::warn(&warnings),
-                }
-                batch::fit_cases(paths, &c.options, &mut pools, &mut emit)
+        let labels = |labels: &[String], path: &Path| {
+            if !c.quiet && !labels.is_empty() {
+                note(&format!(
+                    "{}: columns not in the format, kept as labels: {}",
+                    path.display(),
+                    labels.join(", ")
+                ));
             }
-            Input::Csv(path) => match CsvRuns::open(path) {
+        };
+        let r = match (input, text) {
+            (Input::Cases(paths), _) => batch::fit_cases(paths, &c.options, &mut pools, &mut emit),
+            (Input::Csv(path), None) => match CsvRuns::open(path) {
                 Ok(mut csv) => {
-                    if !c.quiet && !csv.header().labels().is_empty() {
-                        note(&format!(
-                            "{}: columns not in the format, kept as labels: {}",
-                            path.display(),
-                            csv.header().labels().join(", ")
-                        ));
-                    }
+                    labels(csv.header().labels(), path);
+                    batch::fit_csv(&mut csv, &c.options, &mut pools, &mut emit)
+                }
+                Err(e) => Err(BatchError::Input(e.into())),
+            },
+            (Input::Csv(path), Some(text)) => match CsvRuns::from_reader(text.as_slice(), path) {
+                Ok(mut csv) => {
+                    labels(csv.header().labels(), path);
                     batch::fit_csv(&mut csv, &c.options, &mut pools, &mut emit)
                 }
                 Err(e) => Err(BatchError::Input(e.into())),

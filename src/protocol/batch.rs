@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::csv::{CsvError, CsvRuns, parse_row};
+use super::csv::{CsvError, CsvRuns, Header, RawRow, parse_row};
 use super::pool::Pools;
 use super::theta::{self, RunFit};
-use super::{CaseRun, read_case};
+use super::{CaseRun, Run, read_case};
 use crate::case::CaseError;
 
 /// Rows (or case files) read and fitted together.
@@ -146,6 +146,80 @@ fn deliver(
     }
 }
 
+/// The column of `--group-by` in a CSV, where given.
+fn csv_group<R: BufRead>(csv: &CsvRuns<R>, opts: &Options) -> Result<Option<usize>, InputError> {
+    match &opts.group_by {
+        None => Ok(None),
+        Some(g) => csv
+            .header()
+            .position(g)
+            .map(Some)
+            .ok_or_else(|| InputError::Group {
+                file: csv.file().to_path_buf(),
+                message: format!("--group-by {g}: the CSV has no column `{g}`"),
+            }),
+    }
+}
+
+/// One CSV row as a run and its group.
+fn csv_run(
+    header: &Header,
+    row: &RawRow,
+    group: Option<usize>,
+    file: &Path,
+) -> Result<(Run, Option<String>), InputError> {
+    parse_row(header, row, group).map_err(|error| {
+        InputError::Csv(CsvError::Row {
+            file: file.to_path_buf(),
+            error,
+        })
+    })
+}
+
+/// The first error of `results` that stops a batch (in input order): any
+/// error, or with `--skip-bad` one that cannot be skipped.
+fn first_stop<T>(
+    results: Vec<Result<T, InputError>>,
+    opts: &Options,
+) -> Result<Vec<T>, InputError> {
+    let mut ok = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(x) => ok.push(x),
+            Err(e) if opts.skip_bad && e.skippable() => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(ok)
+}
+
+/// Reads and checks every row of a CSV as [`fit_csv`] does, without fitting
+/// or emitting anything: the error [`fit_csv`] would stop at, found before
+/// a caller writes any output (`precrash fit-theta` checks all its inputs
+/// first, so bad input leaves stdout empty). `progress` is told the bytes
+/// read so far after each chunk.
+pub fn check_csv<R: BufRead>(
+    csv: &mut CsvRuns<R>,
+    opts: &Options,
+    progress: &mut dyn FnMut(u64),
+) -> Result<(), InputError> {
+    let file = csv.file().to_path_buf();
+    let group = csv_group(csv, opts)?;
+    loop {
+        let rows = csv.next_chunk(opts.chunk.max(1))?;
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let header = csv.header();
+        let results: Vec<Result<(), InputError>> = rows
+            .par_iter()
+            .map(|row| csv_run(header, row, group, &file).map(|_| ()))
+            .collect();
+        first_stop(results, opts)?;
+        progress(csv.bytes_read());
+    }
+}
+
 /// Fits every row of a CSV.
 pub fn fit_csv<R: BufRead>(
     csv: &mut CsvRuns<R>,
@@ -154,13 +228,7 @@ pub fn fit_csv<R: BufRead>(
     emit: &mut Emit,
 ) -> Result<(), BatchError> {
     let file = csv.file().to_path_buf();
-    let group = match &opts.group_by {
-        None => None,
-        Some(g) => Some(csv.header().position(g).ok_or_else(|| InputError::Group {
-            file: file.clone(),
-            message: format!("--group-by {g}: the CSV has no column `{g}`"),
-        })?),
-    };
+    let group = csv_group(csv, opts)?;
     let source = file.display().to_string();
     loop {
         let rows = csv
@@ -173,12 +241,7 @@ pub fn fit_csv<R: BufRead>(
         let results: Vec<Result<Fitted, InputError>> = rows
             .par_iter()
             .map(|row| {
-                let (run, group) = parse_row(header, row, group).map_err(|error| {
-                    InputError::Csv(CsvError::Row {
-                        file: file.clone(),
-                        error,
-                    })
-                })?;
+                let (run, group) = csv_run(header, row, group, &file)?;
                 Ok(rendered(
                     Fitted {
                         fit: theta::fit(&run),
@@ -219,6 +282,48 @@ fn case_group(path: &Path, c: &CaseRun, key: &str) -> Result<String, InputError>
     }
 }
 
+/// A case file as a run and its group.
+fn case_run(p: &Path, opts: &Options) -> Result<(CaseRun, Option<String>), InputError> {
+    let c = read_case(p)?;
+    let group = match &opts.group_by {
+        Some(key) => Some(case_group(p, &c, key)?),
+        None => None,
+    };
+    Ok((c, group))
+}
+
+/// Reads and checks case files as [`fit_cases`] does, without fitting or
+/// emitting anything: the error [`fit_cases`] would stop at, found before a
+/// caller writes any output. Returns the warnings of the files that will be
+/// fitted (unusual values, [`crate::case::Case::warnings`]), in order.
+/// `progress` is told the bytes read so far after each chunk.
+pub fn check_cases(
+    paths: &[PathBuf],
+    opts: &Options,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Vec<String>, InputError> {
+    let mut warnings = Vec::new();
+    let mut bytes = 0;
+    for chunk in paths.chunks(opts.chunk.max(1)) {
+        let results: Vec<Result<Vec<String>, InputError>> = chunk
+            .par_iter()
+            .map(|p| case_run(p, opts).map(|(c, _)| c.warnings))
+            .collect();
+        warnings.extend(first_stop(results, opts)?.into_iter().flatten());
+        bytes += chunk_bytes(chunk);
+        progress(bytes);
+    }
+    Ok(warnings)
+}
+
+/// The size of a chunk's files, for progress.
+fn chunk_bytes(chunk: &[PathBuf]) -> u64 {
+    chunk
+        .iter()
+        .map(|p| std::fs::metadata(p).map_or(0, |m| m.len()))
+        .sum()
+}
+
 /// Fits case files, in the order given.
 pub fn fit_cases(
     paths: &[PathBuf],
@@ -231,11 +336,7 @@ pub fn fit_cases(
         let results: Vec<Result<Fitted, InputError>> = chunk
             .par_iter()
             .map(|p| {
-                let c = read_case(p)?;
-                let group = match &opts.group_by {
-                    Some(key) => Some(case_group(p, &c, key)?),
-                    None => None,
-                };
+                let (c, group) = case_run(p, opts)?;
                 Ok(rendered(
                     Fitted {
                         fit: theta::fit(&c.run),
@@ -250,10 +351,7 @@ pub fn fit_cases(
         for r in results {
             deliver(r, opts, pools, emit)?;
         }
-        bytes += chunk
-            .iter()
-            .map(|p| std::fs::metadata(p).map_or(0, |m| m.len()))
-            .sum::<u64>();
+        bytes += chunk_bytes(chunk);
         emit(Event::Progress(bytes))?;
     }
     Ok(())
