@@ -81,9 +81,9 @@ fn noisy_runs_are_within_their_sigma_at_gaussian_rates() {
     for _ in 0..20_000 {
         let (run, theta, theta_b) = synthetic_run(&mut g, 0.05);
         let f = theta::fit(&run);
-        z_theta.push((f.theta.value - theta) / f.theta.sigma.unwrap());
+        z_theta.push((f.theta.value - theta) / f.theta.determined_sigma().unwrap());
         let tb = f.theta_b.unwrap();
-        z_theta_b.push((tb.value - theta_b) / tb.sigma.unwrap());
+        z_theta_b.push((tb.value - theta_b) / tb.determined_sigma().unwrap());
     }
     for (what, z) in [("θ", &z_theta), ("θ_b", &z_theta_b)] {
         let (c1, c2, c3) = (coverage(z, 1.0), coverage(z, 2.0), coverage(z, 3.0));
@@ -135,8 +135,9 @@ fn shipped_runs_record_their_theta_and_give_it_back() {
         // The description's generating ratios are the [truth] impulse's.
         assert!(rel(t, theta) < 1e-9 && rel(tb, theta_b) < 1e-9, "{p:?}");
         // 0.01 m/s of noise: the fitted θ within 4σ of the generating one.
-        let z = (f.theta.value - theta) / f.theta.sigma.unwrap();
-        let zb = (f.theta_b.unwrap().value - theta_b) / f.theta_b.unwrap().sigma.unwrap();
+        let z = (f.theta.value - theta) / f.theta.determined_sigma().unwrap();
+        let zb =
+            (f.theta_b.unwrap().value - theta_b) / f.theta_b.unwrap().determined_sigma().unwrap();
         assert!(z.abs() < 4.0 && zb.abs() < 4.0, "{p:?}: z {z}, {zb}");
     }
 }
@@ -273,9 +274,14 @@ fn pooled_values_match_a_second_computation() {
     // The prior: spread² + s²/n on φ, and θ = cot φ by the delta method.
     let prior = oblique.prior.unwrap();
     let sp = (spread * spread + var_phi / n).sqrt();
-    assert!(rel(prior.azimuth.sigma.unwrap(), sp) < 1e-12);
+    assert!(rel(prior.azimuth.determined_sigma().unwrap(), sp) < 1e-12);
     assert!(rel(prior.theta.value, 1.0 / mphi.tan()) < 1e-12);
-    assert!(rel(prior.theta.sigma.unwrap(), sp / mphi.sin().powi(2)) < 1e-12);
+    assert!(
+        rel(
+            prior.theta.determined_sigma().unwrap(),
+            sp / mphi.sin().powi(2)
+        ) < 1e-12
+    );
     // Quantiles: type 7 on the sorted φ; θ's are cot of φ's in reverse order
     // (every oblique φ is negative).
     let mut phis: Vec<f64> = mine.iter().map(|a| a.0).collect();
@@ -306,7 +312,12 @@ fn pooled_values_match_a_second_computation() {
     assert!((common.azimuth.value - beta[0]).abs() < 1e-10);
     assert!((common.elevation.unwrap().value - beta[1]).abs() < 1e-10);
     let cov = a.try_inverse().unwrap();
-    assert!(rel(common.azimuth.sigma.unwrap(), cov[(0, 0)].sqrt()) < 1e-8);
+    assert!(
+        rel(
+            common.azimuth.determined_sigma().unwrap(),
+            cov[(0, 0)].sqrt()
+        ) < 1e-8
+    );
     assert_eq!(common.dof, 2 * 18 - 2);
     // These runs were generated with different θ: one direction is rejected.
     assert!(common.p_value.unwrap() < 1e-6);
@@ -364,6 +375,28 @@ fn one_row() -> String {
     let row = csv::run_row(&run).unwrap();
     assert!(!row.contains('"'));
     row.trim_end_matches('\n').to_string()
+}
+
+/// A run's results are the crate's one value-with-σ type,
+/// `precrash::value::Measured` (no `theta::Uncertain` beside it), and keep
+/// their JSON: `{ "value", "sigma" }`, a σ that is not determined as null.
+#[test]
+fn run_results_are_the_shared_value_type() {
+    let (run, _) = parse(&one_row()).unwrap();
+    let f = theta::fit(&run);
+    let theta: precrash::value::Measured = f.theta;
+    let sigma = theta.determined_sigma().expect("a noisy run has a σ of θ");
+    assert!(sigma > 0.0 && sigma.is_finite());
+    let v = serde_json::to_value(theta).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort_unstable();
+    assert_eq!(keys, ["sigma", "value"]);
+    assert_eq!(v["sigma"], sigma);
+    let undetermined = precrash::value::Measured::undetermined(f.theta.value);
+    assert_eq!(
+        serde_json::to_value(undetermined).unwrap()["sigma"],
+        serde_json::Value::Null
+    );
 }
 
 fn parse(text: &str) -> Result<(Run, Option<String>), csv::RowError> {
@@ -549,7 +582,7 @@ fn what_fit_theta_writes_as_csv_reads_back() {
             f.theta.value
         );
         let sigma: f64 = rec[k("theta_sigma")].parse().unwrap();
-        assert!(rel(sigma, f.theta.sigma.unwrap()) < 1e-12);
+        assert!(rel(sigma, f.theta.determined_sigma().unwrap()) < 1e-12);
     }
 }
 
@@ -848,6 +881,6 @@ proptest! {
         prop_assert!(rel(a.theta.value, b.theta.value) < 1e-12);
         prop_assert!(rel(a.theta_b.unwrap().value, b.theta_b.unwrap().value) < 1e-12);
         prop_assert!(rel(a.restitution.unwrap().value, b.restitution.unwrap().value) < 1e-12);
-        prop_assert!(rel(a.theta.sigma.unwrap(), b.theta.sigma.unwrap()) < 1e-12);
+        prop_assert!(rel(a.theta.determined_sigma().unwrap(), b.theta.determined_sigma().unwrap()) < 1e-12);
     }
 }

@@ -103,7 +103,7 @@ fn table1_uses_all_thirteen_measurements_and_agrees_with_validate() {
     for l in &r.lines_of_action {
         let v = report.lines[l.vehicle].plan_offset.as_ref().unwrap();
         let sigma = l.plan_offset.sigma.expect("determined");
-        let both = sigma.hypot(v.sigma.unwrap_or(0.0));
+        let both = sigma.hypot(v.determined_sigma().unwrap_or(0.0));
         assert_eq!(l.form, "full");
         assert!(
             (l.plan_offset.value - v.value).abs() < 2.0 * both + 1e-3,

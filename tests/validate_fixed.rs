@@ -181,7 +181,7 @@ fn a_pole_protocol_passes_with_its_angular_momentum_by_hand() {
     // 0.05 √(1 + 0.7²)/14 (n_body = e_x, r × n = (0, 0, 0.7)).
     let e = r.fit.restitution.unwrap();
     assert!((e.value - 0.1).abs() < 1e-9);
-    assert!(rel(e.sigma.unwrap(), 0.05 * 1.49f64.sqrt() / 14.0) < 1e-12);
+    assert!(rel(e.determined_sigma().unwrap(), 0.05 * 1.49f64.sqrt() / 14.0) < 1e-12);
     // Energy: the car's only, ½ m |v|² + ½ J_z ω_z² after (ω_x = ω_y = 0 here).
     let after = 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
         + 0.5 * (450.0 * w[0] * w[0] + 2000.0 * w[1] * w[1] + 2300.0 * w[2] * w[2]);
@@ -497,7 +497,12 @@ fn csv_rows_with_a_fixed_partner_fit_as_the_case_files() {
         assert!(f.fit.impulse.fixed == Some(1));
         let c = theta::fit(run);
         assert!(rel(f.fit.theta.value, c.theta.value) < 1e-12);
-        assert!(rel(f.fit.theta.sigma.unwrap(), c.theta.sigma.unwrap()) < 1e-12);
+        assert!(
+            rel(
+                f.fit.theta.determined_sigma().unwrap(),
+                c.theta.determined_sigma().unwrap()
+            ) < 1e-12
+        );
         assert!(rel(f.fit.restitution.unwrap().value, 0.1) < 1e-9);
         assert!(rel(f.fit.energy.dissipated().value, c.energy.dissipated().value) < 1e-12);
         assert!(rel(f.fit.theta.value, 4.0) < 1e-9);

@@ -10,10 +10,11 @@ use serde_json::Value;
 
 use super::batch::Fitted;
 use super::pool::{AngleSummary, PoolSummary, Quantiles};
-use super::theta::{RunFit, Uncertain};
+use super::theta::RunFit;
 use super::validate::{Check, LineOfAction, Report};
 use crate::csv_out;
 use crate::units;
+use crate::value::Measured;
 
 /// The version of the `validate --json` and `fit-theta --json` documents,
 /// their `schema_version` key: the one version of precrash's JSON
@@ -33,7 +34,8 @@ fn vec3(v: &nalgebra::Vector3<f64>) -> V3 {
     [finite(v.x), finite(v.y), finite(v.z)]
 }
 
-/// `{ "sigma", "value" }`: an [`Uncertain`] in the documents' key order.
+/// `{ "sigma", "value" }`: a [`Measured`] in the documents' key order, a
+/// σ that is not determined as null.
 #[derive(Serialize)]
 struct Vs {
     sigma: Option<f64>,
@@ -42,15 +44,15 @@ struct Vs {
 
 impl Vs {
     /// `u` scaled (1 for SI, degrees for angles).
-    fn of(u: &Uncertain, scale: f64) -> Self {
+    fn of(u: &Measured, scale: f64) -> Self {
         let u = u.scaled(scale);
         Self {
-            sigma: u.sigma,
+            sigma: u.determined_sigma(),
             value: u.value,
         }
     }
 
-    fn opt(u: Option<&Uncertain>, scale: f64) -> Option<Self> {
+    fn opt(u: Option<&Measured>, scale: f64) -> Option<Self> {
         u.map(|u| Self::of(u, scale))
     }
 }
@@ -103,14 +105,14 @@ struct RunOut<'a> {
     group: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     source: Option<&'a str>,
-    theta: Uncertain,
-    theta_b: Option<Uncertain>,
+    theta: Measured,
+    theta_b: Option<Measured>,
     impulse: ImpulseOut,
-    impulse_azimuth_deg: Uncertain,
-    impulse_elevation_deg: Option<Uncertain>,
-    mu: Uncertain,
+    impulse_azimuth_deg: Measured,
+    impulse_elevation_deg: Option<Measured>,
+    mu: Measured,
     momentum: MomentumOut,
-    restitution: Option<Uncertain>,
+    restitution: Option<Measured>,
     pdof_deg: [f64; 2],
     energy: EnergyOut,
     truth: Option<TruthOut>,
@@ -143,7 +145,7 @@ impl<'a> RunOut<'a> {
                     } else {
                         None
                     },
-                    magnitude: f.magnitude.sigma.and_then(finite),
+                    magnitude: finite(f.magnitude.sigma),
                 },
             },
             impulse_azimuth_deg: f.azimuth.scaled(DEG),
@@ -165,7 +167,7 @@ impl<'a> RunOut<'a> {
                 before: finite(e.before),
                 after: finite(e.after.value),
                 dissipated: finite(d.value),
-                sigma: d.sigma.and_then(finite),
+                sigma: finite(d.sigma),
                 complete: e.complete,
             },
             truth: f.truth.map(|(t, tb)| TruthOut {
@@ -442,9 +444,9 @@ pub fn csv_line(f: &Fitted) -> String {
         r.name.clone(),
         f.group.clone().unwrap_or_default(),
         num(Some(r.theta.value)),
-        num(r.theta.sigma),
+        num(r.theta.determined_sigma()),
         num(r.theta_b.map(|u| u.value)),
-        num(r.theta_b.and_then(|u| u.sigma)),
+        num(r.theta_b.and_then(|u| u.determined_sigma())),
         num(Some(s.x)),
         num(Some(s.y)),
         num(vb.then_some(s.z)),
@@ -452,31 +454,34 @@ pub fn csv_line(f: &Fitted) -> String {
         num(Some(c[(1, 1)].sqrt())),
         num(vb.then(|| c[(2, 2)].sqrt())),
         num(Some(r.magnitude.value)),
-        num(r.magnitude.sigma),
+        num(r.magnitude.determined_sigma()),
         num(Some(r.azimuth.value * DEG)),
-        num(r.azimuth.sigma.map(|x| x * DEG)),
+        num(r.azimuth.determined_sigma().map(|x| x * DEG)),
         num(r.elevation.map(|u| u.value * DEG)),
-        num(r.elevation.and_then(|u| u.sigma).map(|x| x * DEG)),
+        num(r
+            .elevation
+            .and_then(|u| u.determined_sigma())
+            .map(|x| x * DEG)),
         num(Some(r.mu.value)),
-        num(r.mu.sigma),
+        num(r.mu.determined_sigma()),
         num(r.impulse.fixed.is_none().then_some(r.impulse.chi2)),
         r.impulse.dof.to_string(),
         num(r.momentum_p_value),
         num(r.restitution.map(|u| u.value)),
-        num(r.restitution.and_then(|u| u.sigma)),
+        num(r.restitution.and_then(|u| u.determined_sigma())),
         num(Some(r.pdof_deg[0])),
         num(Some(r.pdof_deg[1])),
         num(Some(d.value)),
-        num(d.sigma),
+        num(d.determined_sigma()),
         r.energy.complete.to_string(),
     ];
     csv_out::line(fields)
 }
 
 /// `value ± sigma` with `digits` decimals, `–` where undefined.
-fn pm(u: Option<&Uncertain>, scale: f64, digits: usize) -> String {
+fn pm(u: Option<&Measured>, scale: f64, digits: usize) -> String {
     match u {
-        Some(u) if u.value.is_finite() => match u.sigma {
+        Some(u) if u.value.is_finite() => match u.determined_sigma() {
             Some(s) if s.is_finite() => {
                 format!("{:.digits$} ± {:.digits$}", u.value * scale, s * scale)
             }
@@ -600,11 +605,13 @@ pub fn pool_text(p: &PoolSummary) -> String {
             s,
             "  prior for a case       theta = {{ value = {}, sigma = {} }}{}",
             pr.theta.value,
-            pr.theta.sigma.map_or("–".into(), |x| format!("{x}")),
+            pr.theta
+                .determined_sigma()
+                .map_or("–".into(), |x| format!("{x}")),
             pr.theta_b.map_or(String::new(), |tb| format!(
                 ", theta_b = {{ value = {}, sigma = {} }}",
                 tb.value,
-                tb.sigma.map_or("–".into(), |x| format!("{x}"))
+                tb.determined_sigma().map_or("–".into(), |x| format!("{x}"))
             ))
         );
         let _ = writeln!(
@@ -692,16 +699,10 @@ impl<'a> LineDoc<'a> {
 }
 
 #[derive(Serialize)]
-struct HeadingDoc {
-    sigma: Option<f64>,
-    value: f64,
-}
-
-#[derive(Serialize)]
 struct FittedHeadingDoc<'a> {
     at_bound: bool,
     bounds_deg: [f64; 2],
-    heading_deg: HeadingDoc,
+    heading_deg: Vs,
     label: &'a str,
     shift_per_percent_deg: f64,
     vehicle: usize,
@@ -814,7 +815,7 @@ impl<'a> ValidateDoc<'a> {
                 .map(|f| FittedHeadingDoc {
                     at_bound: f.at_bound,
                     bounds_deg: [units::deg(f.bounds.0), units::deg(f.bounds.1)],
-                    heading_deg: HeadingDoc {
+                    heading_deg: Vs {
                         sigma: f.sigma.map(units::deg),
                         value: units::normalize_deg(units::deg(f.value)),
                     },

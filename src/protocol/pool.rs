@@ -29,8 +29,9 @@ use faer::linalg::qr::no_pivoting::factor::{
 use faer::{Mat, Par};
 use nalgebra::Matrix2;
 
-use super::theta::{RunFit, Uncertain};
+use super::theta::RunFit;
 use crate::stats::chi2_p_value;
+use crate::value::Measured;
 
 /// Values kept exactly for the quantiles before switching to a histogram.
 pub const EXACT_CAP: usize = 20_000;
@@ -326,10 +327,7 @@ impl StreamedQr {
             let chi2 = r12 * r12 + r22 * r22;
             let dof = self.rows - 1;
             return Some(CommonDirection {
-                azimuth: Uncertain {
-                    value: phi,
-                    sigma: Some(1.0 / r00.abs()),
-                },
+                azimuth: Measured::new(phi, 1.0 / r00.abs()),
                 elevation: None,
                 chi2,
                 dof,
@@ -343,14 +341,8 @@ impl StreamedQr {
         let chi2 = r22 * r22;
         let dof = self.rows - 2;
         Some(CommonDirection {
-            azimuth: Uncertain {
-                value: phi,
-                sigma: Some((a * a + b * b).sqrt()),
-            },
-            elevation: Some(Uncertain {
-                value: psi,
-                sigma: Some(c.abs()),
-            }),
+            azimuth: Measured::new(phi, (a * a + b * b).sqrt()),
+            elevation: Some(Measured::new(psi, c.abs())),
             chi2,
             dof,
             p_value: chi2_p_value(chi2, dof),
@@ -362,9 +354,9 @@ impl StreamedQr {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CommonDirection {
     /// φ (rad).
-    pub azimuth: Uncertain,
+    pub azimuth: Measured,
     /// ψ (rad), where some run measures a vertical.
-    pub elevation: Option<Uncertain>,
+    pub elevation: Option<Measured>,
     /// χ² of the runs about it (Cochran's Q).
     pub chi2: f64,
     /// Degrees of freedom.
@@ -395,13 +387,13 @@ pub struct AngleSummary {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Prior {
     /// φ (rad).
-    pub azimuth: Uncertain,
+    pub azimuth: Measured,
     /// ψ (rad).
-    pub elevation: Option<Uncertain>,
+    pub elevation: Option<Measured>,
     /// θ = cot φ, σ by the delta method.
-    pub theta: Uncertain,
+    pub theta: Measured,
     /// θ_b = tan ψ / sin φ, σ by the delta method.
-    pub theta_b: Option<Uncertain>,
+    pub theta_b: Option<Measured>,
     /// Correlation of φ and ψ in the prior.
     pub correlation: Option<f64>,
 }
@@ -486,7 +478,7 @@ impl Pool {
     /// whose direction has no finite σ are left out and counted.
     pub fn add(&mut self, fit: &RunFit) {
         let phi = fit.azimuth.value;
-        let Some(sp) = fit.azimuth.sigma.filter(|s| *s > 0.0) else {
+        let Some(sp) = fit.azimuth.determined_sigma().filter(|s| *s > 0.0) else {
             self.excluded += 1;
             return;
         };
@@ -501,11 +493,13 @@ impl Pool {
         self.phi.add([phi, 0.0]);
         self.phi_var += sp * sp;
         self.q_phi.add(phi);
-        let elevation = fit.elevation.filter(|e| e.sigma.is_some_and(|s| s > 0.0));
+        let elevation = fit
+            .elevation
+            .filter(|e| e.determined_sigma().is_some_and(|s| s > 0.0));
         match (elevation, fit.angle_cov) {
             (Some(e), Some(vae)) => {
                 // Covariance of (φ, ψ), from cov Ŝ (theta.rs).
-                let (vaa, vee) = (sp * sp, e.sigma.unwrap_or(0.0).powi(2));
+                let (vaa, vee) = (sp * sp, e.sigma.powi(2));
                 self.joint.add([phi, e.value]);
                 self.joint_var[0] += vaa;
                 self.joint_var[1] += vee;
@@ -584,7 +578,7 @@ impl Pool {
         });
         let prior = self.prior(&azimuth, elevation.as_ref());
         if let Some(p) = &prior
-            && let Some(s) = p.azimuth.sigma
+            && let Some(s) = p.azimuth.determined_sigma()
             && p.azimuth.value.abs() < 2.0 * s
         {
             warnings.push(format!(
@@ -638,10 +632,7 @@ impl Pool {
         let var_phi = azimuth.spread?.powi(2) + azimuth.mean_sigma?.powi(2);
         let phi = azimuth.mean;
         let (sp, cp) = phi.sin_cos();
-        let theta = Uncertain {
-            value: cp / sp,
-            sigma: Some(var_phi.sqrt() / (sp * sp)),
-        };
+        let theta = Measured::new(cp / sp, var_phi.sqrt() / (sp * sp));
         let joint = elevation.and_then(|e| {
             let s = self.joint.cov()?;
             let n = self.joint.n as f64;
@@ -663,24 +654,15 @@ impl Pool {
                 let var =
                     g[0] * g[0] * var_phi + 2.0 * g[0] * g[1] * p[(0, 1)] + g[1] * g[1] * var_psi;
                 (
-                    Some(Uncertain {
-                        value: psi,
-                        sigma: Some(var_psi.sqrt()),
-                    }),
-                    Some(Uncertain {
-                        value: psi.tan() / sp,
-                        sigma: Some(var.max(0.0).sqrt()),
-                    }),
+                    Some(Measured::new(psi, var_psi.sqrt())),
+                    Some(Measured::new(psi.tan() / sp, var.max(0.0).sqrt())),
                     Some(p[(0, 1)] / (p[(0, 0)] * p[(1, 1)]).sqrt()),
                 )
             }
             None => (None, None, None),
         };
         Some(Prior {
-            azimuth: Uncertain {
-                value: phi,
-                sigma: Some(var_phi.sqrt()),
-            },
+            azimuth: Measured::new(phi, var_phi.sqrt()),
             elevation,
             theta,
             theta_b,
@@ -799,7 +781,7 @@ mod tests {
         }
         let c = qr.solve().unwrap();
         assert!((c.azimuth.value - swx / sw).abs() < 1e-12);
-        assert!((c.azimuth.sigma.unwrap() - (1.0 / sw).sqrt()).abs() < 1e-12);
+        assert!((c.azimuth.sigma - (1.0 / sw).sqrt()).abs() < 1e-12);
         let chi2: f64 = data
             .iter()
             .map(|&(x, s)| ((x - swx / sw) / s).powi(2))

@@ -9,45 +9,23 @@
 //! measured components directly for restitution and energy, which are linear
 //! or quadratic in them.
 
-use nalgebra::{Matrix3, Vector3};
-use serde::Serialize;
-
 use super::Run;
 use super::momentum::{self, ImpulseEstimate};
 use crate::case::VelocityFrame;
 use crate::physics::{Collision, Impulse, Motion, energy, frame, restitution};
 use crate::stats::chi2_p_value;
+use crate::value::Measured;
+use nalgebra::{Matrix3, Vector3};
 
-/// A value with its linearised σ; `sigma` is `None` where it is not finite.
-/// Not [`crate::value::Measured`]: a σ that cannot be propagated is absent
-/// here, not 0 (exact). Serialised as `{ "value", "sigma" }` (the key pair of
-/// `docs/validate.md` and `docs/fit-theta.md`), a number that is not finite
-/// as `null`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Uncertain {
-    /// The value (SI; angles in radians).
-    pub value: f64,
-    /// Its standard deviation.
-    pub sigma: Option<f64>,
-}
-
-impl Uncertain {
-    /// A value with σ² = gᵀ C g.
-    pub fn propagated(value: f64, g: &Vector3<f64>, cov: &Matrix3<f64>) -> Self {
-        let var = g.dot(&(cov * g));
-        Self {
-            value,
-            sigma: (var.is_finite() && var >= 0.0).then(|| var.sqrt()),
-        }
-    }
-
-    /// Value and σ times `k` (> 0), a change of unit: 1 for SI, degrees per
-    /// radian for an angle.
-    pub fn scaled(&self, k: f64) -> Self {
-        Self {
-            value: self.value * k,
-            sigma: self.sigma.map(|s| s * k),
-        }
+/// A value with σ² = gᵀ C g, the first-order propagation of `cov` through
+/// the gradient `g`; σ not determined ([`Measured::undetermined`]) where
+/// gᵀ C g is not a finite number ≥ 0.
+pub fn propagated(value: f64, g: &Vector3<f64>, cov: &Matrix3<f64>) -> Measured {
+    let var = g.dot(&(cov * g));
+    if var.is_finite() && var >= 0.0 {
+        Measured::new(value, var.sqrt())
+    } else {
+        Measured::undetermined(value)
     }
 }
 
@@ -57,7 +35,7 @@ pub struct EnergyBalance {
     /// Before the impact (known exactly).
     pub before: f64,
     /// After the impact from the measured components, with σ.
-    pub after: Uncertain,
+    pub after: Measured,
     /// Whether every velocity and angular velocity component is measured;
     /// otherwise `after` counts the measured ones only (a lower bound).
     pub complete: bool,
@@ -65,11 +43,8 @@ pub struct EnergyBalance {
 
 impl EnergyBalance {
     /// Energy dissipated, before − after (J); an upper bound where incomplete.
-    pub fn dissipated(&self) -> Uncertain {
-        Uncertain {
-            value: self.before - self.after.value,
-            sigma: self.after.sigma,
-        }
+    pub fn dissipated(&self) -> Measured {
+        Measured::new(self.before - self.after.value, self.after.sigma)
     }
 }
 
@@ -81,24 +56,24 @@ pub struct RunFit {
     /// The impulse (Ŝ, its covariance, the momentum χ²).
     pub impulse: ImpulseEstimate,
     /// |Ŝ| (N·s).
-    pub magnitude: Uncertain,
+    pub magnitude: Measured,
     /// θ = S_n/S_t (±∞ for a central impact).
-    pub theta: Uncertain,
+    pub theta: Measured,
     /// θ_b = S_b/S_t; `None` where no vertical velocity is measured.
-    pub theta_b: Option<Uncertain>,
+    pub theta_b: Option<Measured>,
     /// φ = atan2(S_t, S_n) (rad).
-    pub azimuth: Uncertain,
+    pub azimuth: Measured,
     /// ψ = atan2(S_b, √(S_n² + S_t²)) (rad); `None` without a vertical.
-    pub elevation: Option<Uncertain>,
+    pub elevation: Option<Measured>,
     /// cov(φ, ψ) (rad²), where ψ is determined.
     pub angle_cov: Option<f64>,
     /// Brach's μ = S_t/S_n.
-    pub mu: Uncertain,
+    pub mu: Measured,
     /// P(χ² > observed) of the momentum balance.
     pub momentum_p_value: Option<f64>,
     /// Restitution at O implied by the measured velocities, where both contact
     /// points and all angular velocities are known.
-    pub restitution: Option<Uncertain>,
+    pub restitution: Option<Measured>,
     /// Principal direction of force on each vehicle (degrees, body frame).
     pub pdof_deg: [f64; 2],
     /// Kinetic energy before and after.
@@ -156,7 +131,7 @@ pub use grad::azimuth as grad_azimuth;
 /// vehicle's contact point and angular velocities are enough. In a planar
 /// protocol (`Run::planar`) the yaw rates are enough: it is Brach's e at the
 /// impact centre (`docs/planar.md`, (P9)).
-pub fn restitution_at_contact(run: &Run) -> Option<Uncertain> {
+pub fn restitution_at_contact(run: &Run) -> Option<Measured> {
     let bodies = run.bodies();
     // Planar protocols: Brach's e at the impact centre from the plan view,
     // the yaw rate alone (the contact heights are 0, `Run::planar`).
@@ -204,10 +179,7 @@ pub fn restitution_at_contact(run: &Run) -> Option<Uncertain> {
             }
         }
     }
-    Some(Uncertain {
-        value: -w_after / w,
-        sigma: Some(var.sqrt() / w.abs()),
-    })
+    Some(Measured::new(-w_after / w, var.sqrt() / w.abs()))
 }
 
 /// Kinetic energy before and after (`physics::energy`), the σ of the
@@ -241,10 +213,7 @@ pub fn energy_balance(run: &Run) -> EnergyBalance {
     }
     EnergyBalance {
         before,
-        after: Uncertain {
-            value: after,
-            sigma: Some(var.sqrt()),
-        },
+        after: Measured::new(after, var.sqrt()),
         complete,
     }
 }
@@ -291,22 +260,22 @@ pub fn fit(run: &Run) -> RunFit {
     }
     let theta_b = est
         .vertical
-        .then(|| Uncertain::propagated(imp.theta_b(), &grad::theta_b(&s), c));
+        .then(|| propagated(imp.theta_b(), &grad::theta_b(&s), c));
     let elevation = est
         .vertical
-        .then(|| Uncertain::propagated(imp.elevation(), &grad::elevation(&s), c));
+        .then(|| propagated(imp.elevation(), &grad::elevation(&s), c));
     let angle_cov = est
         .vertical
         .then(|| grad::azimuth(&s).dot(&(c * grad::elevation(&s))));
     RunFit {
         name: run.name.clone(),
-        magnitude: Uncertain::propagated(imp.magnitude(), &grad::magnitude(&s), c),
-        theta: Uncertain::propagated(imp.theta(), &grad::theta(&s), c),
+        magnitude: propagated(imp.magnitude(), &grad::magnitude(&s), c),
+        theta: propagated(imp.theta(), &grad::theta(&s), c),
         theta_b,
-        azimuth: Uncertain::propagated(imp.azimuth(), &grad::azimuth(&s), c),
+        azimuth: propagated(imp.azimuth(), &grad::azimuth(&s), c),
         elevation,
         angle_cov,
-        mu: Uncertain::propagated(s.y / s.x, &grad::mu(&s), c),
+        mu: propagated(s.y / s.x, &grad::mu(&s), c),
         momentum_p_value: p,
         restitution: restitution_at_contact(run),
         pdof_deg: pdof(run, &est),

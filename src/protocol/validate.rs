@@ -15,11 +15,12 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 
 pub use super::Outline;
 use super::momentum::cov_to_ntb;
-use super::theta::{self, RunFit, Uncertain};
+use super::theta::{self, RunFit};
 use super::{FittedHeading, Run, StatedRestitution};
 use crate::case::{Restitution, VelocityFrame};
 use crate::physics::{Motion, frame, rigid3d::impulse_sign};
 use crate::stats::{chi2_p_value, chi2_upper_quantile};
+use crate::value::Measured;
 
 /// Within this many σ of the expected set: pass.
 pub const PASS_SIGMAS: f64 = 3.0;
@@ -299,17 +300,17 @@ pub struct LineOfAction {
     /// and the vehicle rotates.
     pub angle: Option<f64>,
     /// Screw pitch `(L·S)/|S|²` (m), where all three rates are measured.
-    pub pitch: Option<Uncertain>,
+    pub pitch: Option<Measured>,
     /// Foot of the CG on the 3-D line, body frame (m), where all three rates are measured.
     pub foot: Option<Vector3<f64>>,
     /// Signed distance of the plan-view line from the CG (m), positive to
     /// the left of S; where the yaw rate is measured.
-    pub plan_offset: Option<Uncertain>,
+    pub plan_offset: Option<Measured>,
     /// Distance from the outline to the plan-view line (m), 0 where it
     /// crosses the outline; where an outline and the yaw rate are given.
-    pub outline_distance: Option<Uncertain>,
+    pub outline_distance: Option<Measured>,
     /// Distance from the given contact point to the line (m).
-    pub contact_distance: Option<Uncertain>,
+    pub contact_distance: Option<Measured>,
 }
 
 /// The validation of one protocol.
@@ -373,7 +374,7 @@ pub fn validate(run: &Run, options: &Options) -> Report {
     }
     match run.impulse {
         Some(p) => {
-            let sm = fit.magnitude.sigma.unwrap_or(0.0);
+            let sm = fit.magnitude.determined_sigma().unwrap_or(0.0);
             let from = match run.fixed() {
                 None => "the momentum changes".to_string(),
                 Some(k) => format!("{}'s momentum change", run.vehicles[1 - k].label),
@@ -425,7 +426,7 @@ pub fn validate(run: &Run, options: &Options) -> Report {
     // Energy: T' ≤ T (a fixed object has none).
     let e = &fit.energy;
     let gain = e.after.value - e.before;
-    let se = e.after.sigma.unwrap_or(0.0);
+    let se = e.after.determined_sigma().unwrap_or(0.0);
     let lower = if e.complete {
         String::new()
     } else {
@@ -791,10 +792,7 @@ fn line_of_action(run: &Run, fit: &RunFit, i: usize, outline: Option<Outline>) -
             (l.norm() > 0.0).then(|| (l.dot(&s) / (l.norm() * s.norm())).clamp(-1.0, 1.0).acos());
         (
             angle,
-            Some(Uncertain {
-                value: p,
-                sigma: Some(var.sqrt()),
-            }),
+            Some(Measured::new(p, var.sqrt())),
             Some(s.cross(&l) / s2),
         )
     } else {
@@ -806,10 +804,7 @@ fn line_of_action(run: &Run, fit: &RunFit, i: usize, outline: Option<Outline>) -
         // d = L_z/|S_h|: ∂d/∂L_z = 1/|S_h|, ∂d/∂S_{x,y} = −L_z S_{x,y}/|S_h|³.
         let g = Vector3::new(-l.z * s.x / sh.powi(3), -l.z * s.y / sh.powi(3), 0.0);
         let var = cl[(2, 2)] / (sh * sh) + g.dot(&(cs * g));
-        Uncertain {
-            value: l.z / sh,
-            sigma: Some(var.sqrt()),
-        }
+        Measured::new(l.z / sh, var.sqrt())
     });
     let outline_distance = match (outline, yaw && sh > 0.0) {
         (Some(o), true) => Some(outline_distance(&o, &s, &l, &cs, cl[(2, 2)])),
@@ -822,15 +817,12 @@ fn line_of_action(run: &Run, fit: &RunFit, i: usize, outline: Option<Outline>) -
         let dl = l - c.cross(&s);
         let cov = cl + cx * cs * cx.transpose();
         if full {
-            Some(Uncertain {
-                value: dl.norm() / s.norm(),
-                sigma: Some(cov.trace().sqrt() / s.norm()),
-            })
+            Some(Measured::new(
+                dl.norm() / s.norm(),
+                cov.trace().sqrt() / s.norm(),
+            ))
         } else if yaw && sh > 0.0 {
-            Some(Uncertain {
-                value: dl.z.abs() / sh,
-                sigma: Some(cov[(2, 2)].sqrt() / sh),
-            })
+            Some(Measured::new(dl.z.abs() / sh, cov[(2, 2)].sqrt() / sh))
         } else {
             None
         }
@@ -857,7 +849,7 @@ fn outline_distance(
     l: &Vector3<f64>,
     cs: &Matrix3<f64>,
     var_lz: f64,
-) -> Uncertain {
+) -> Measured {
     let sh = s.xy().norm();
     let f = |c: &Vector2<f64>| c.x * s.y - c.y * s.x - l.z;
     let corners = o.corners();
@@ -871,10 +863,7 @@ fn outline_distance(
     let c = corners[k];
     let g = Vector3::new(-c.y, c.x, 0.0);
     let sigma = (g.dot(&(cs * g)) + var_lz).sqrt() / sh;
-    Uncertain {
-        value: if crosses { 0.0 } else { values[k].abs() / sh },
-        sigma: Some(sigma),
-    }
+    Measured::new(if crosses { 0.0 } else { values[k].abs() / sh }, sigma)
 }
 
 fn point_impulse_checks(
@@ -897,13 +886,13 @@ fn point_impulse_checks(
                 name,
                 CheckKind::Physics,
                 p.value,
-                p.sigma.unwrap_or(0.0),
+                p.determined_sigma().unwrap_or(0.0),
                 Expected::Zero,
                 "m",
                 format!(
                     "J Δω makes {angle} with S (90° for a point impulse): screw pitch {:+.3} ± {:.3} m; line of action through ({:.2}, {:.2}, {:.2}) m from the CG along S",
                     p.value,
-                    p.sigma.unwrap_or(0.0),
+                    p.determined_sigma().unwrap_or(0.0),
                     foot.x,
                     foot.y,
                     foot.z
@@ -936,13 +925,13 @@ fn point_impulse_checks(
             format!("point impulse ({who}) contact point"),
             CheckKind::Physics,
             d.value,
-            d.sigma.unwrap_or(0.0),
+            d.determined_sigma().unwrap_or(0.0),
             Expected::Zero,
             "m",
             format!(
                 "the line of action passes {:.3} ± {:.3} m from the contact point ({:.2}, {:.2}, {:.2}) m{plan}",
                 d.value,
-                d.sigma.unwrap_or(0.0),
+                d.determined_sigma().unwrap_or(0.0),
                 c.x,
                 c.y,
                 c.z
@@ -961,14 +950,14 @@ fn point_impulse_checks(
             format!(
                 "the plan-view line of action misses the outline by {:.3} ± {:.3} m: no point of the vehicle can take this impulse",
                 d.value,
-                d.sigma.unwrap_or(0.0)
+                d.determined_sigma().unwrap_or(0.0)
             )
         };
         checks.push(Check::judged(
             format!("point impulse ({who}) outline"),
             CheckKind::Physics,
             d.value,
-            d.sigma.unwrap_or(0.0),
+            d.determined_sigma().unwrap_or(0.0),
             Expected::Zero,
             "m",
             format!("{what}{source}"),
@@ -1007,13 +996,13 @@ fn restitution_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
             "restitution at O",
             CheckKind::Physics,
             e.value,
-            e.sigma.unwrap_or(0.0),
+            e.determined_sigma().unwrap_or(0.0),
             Expected::Within(0.0, 1.0),
             "1",
             format!(
                 "e = −w'/w = {:.3} ± {:.3} from the measured velocities at {at}{plan}",
                 e.value,
-                e.sigma.unwrap_or(0.0)
+                e.determined_sigma().unwrap_or(0.0)
             ),
         )),
         None => checks.push(Check::not_checked(
@@ -1036,7 +1025,7 @@ fn restitution_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
         checks.push(Check::not_checked(name, kind, Expected::Zero, "1", why));
         return;
     };
-    let se = e.sigma.unwrap_or(0.0);
+    let se = e.determined_sigma().unwrap_or(0.0);
     let c = match stated {
         StatedRestitution::AtContact(Restitution::Known(p)) => Check::judged(
             name,
@@ -1209,9 +1198,9 @@ fn hypothesis_checks(run: &Run, fit: &RunFit, checks: &mut Vec<Check>) {
         -q * n2.y / (norm * norm),
         1.0 / norm - q * n2.z / (norm * norm),
     );
-    let implied = |u: Option<Uncertain>| {
+    let implied = |u: Option<Measured>| {
         u.map_or("undetermined".to_string(), |u| {
-            format!("{:.3} ± {:.3}", u.value, u.sigma.unwrap_or(f64::NAN))
+            format!("{:.3} ± {:.3}", u.value, u.sigma)
         })
     };
     checks.push(Check::judged(
