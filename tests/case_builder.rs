@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use precrash::case::raw::{RawCase, RawVehicle};
-use precrash::case::{self, BUILT_IN_CODE, CaseBuilder, CaseError, ModelKind, TomlValue};
+use precrash::case::{self, BUILT_IN_CODE, CaseBuilder, CaseError, CaseText, ModelKind, TomlValue};
 
 const SEED: &str = include_str!("../cases/seed-table1.toml");
 
@@ -33,10 +33,23 @@ fn with_vehicle0(edit: impl FnOnce(&mut RawVehicle)) -> Result<case::Case, CaseE
 #[test]
 fn a_case_built_in_code_is_the_case_of_the_same_keys() {
     let from_file = case::from_str(SEED, Path::new("seed.toml")).unwrap();
-    let built = CaseBuilder::from_raw(raw(SEED))
+    let mut built = CaseBuilder::from_raw(raw(SEED))
         .source("seed.toml")
         .build()
         .unwrap();
+    // The text differs: the file's own, and the keys written as TOML, which
+    // read back as the same case.
+    assert_eq!(from_file.text, CaseText::Read(SEED.to_string()));
+    let CaseText::Built(Ok(toml)) = &built.text else {
+        panic!(
+            "a case built in code has its keys as TOML: {:?}",
+            built.text
+        );
+    };
+    let mut back = case::from_str(toml, Path::new("seed.toml")).unwrap();
+    back.text = from_file.text.clone();
+    assert_eq!(back, from_file);
+    built.text = from_file.text.clone();
     assert_eq!(built, from_file);
     let unnamed = CaseBuilder::from(raw(SEED)).build().unwrap();
     assert_eq!(unnamed.source, Path::new(BUILT_IN_CODE));

@@ -161,6 +161,100 @@ fn seed_report_has_every_section_and_figure() {
     );
 }
 
+/// A case built in code (`CaseBuilder`, no file) gets a report from the
+/// library alone: every section, the same results as the file's report,
+/// and an audit record that says the case was built in code and shows its
+/// keys as TOML (a case file of the same case), hashed. Where no TOML can
+/// be shown, a statement is shown and hashed instead.
+#[test]
+fn a_case_built_in_code_gets_a_report_from_the_library() {
+    use precrash::case::{BUILT_IN_CODE, CaseBuilder, CaseText};
+    use precrash::report::analysis::{self, Options};
+    use precrash::report::html::{self, ReportInput};
+
+    let raw: precrash::case::raw::RawCase = toml::from_str(SEED_TEXT).unwrap();
+    let case = CaseBuilder::from_raw(raw).build().unwrap();
+    let CaseText::Built(Ok(toml)) = &case.text else {
+        panic!("expected the keys as TOML: {:?}", case.text);
+    };
+    let options = Options::default();
+    let analysis = analysis::analyse(&case, &options).unwrap();
+    let html = html::document(&ReportInput::new(&case, &analysis, &options.settings));
+    assert_eq!(
+        html,
+        html::report(&case, &options).unwrap(),
+        "report() is document() of analyse()"
+    );
+    assert!(html.starts_with("<!DOCTYPE html>") && html.ends_with("</html>\n"));
+    for id in [
+        "summary",
+        "sketch",
+        "inputs",
+        "results",
+        "residuals",
+        "profile",
+        "monte-carlo",
+        "protocol",
+        "audit",
+    ] {
+        assert!(html.contains(&format!("id=\"{id}\"")), "section {id}");
+    }
+    assert_eq!(html.matches("<svg ").count(), 4, "the file's four figures");
+    // The results are those of the same keys read from the file: the page
+    // from the summary to the audit record is the file's, byte for byte.
+    fn body(h: &str) -> &str {
+        let a = h.find("<h2 id=\"summary\"").unwrap();
+        let b = h.find("<section class=\"audit\">").unwrap();
+        &h[a..b]
+    }
+    assert_eq!(body(&html), body(seed_report()));
+    // The audit record: built in code, its TOML shown exactly, with its size and hash.
+    let open = "<pre class=\"source input\">";
+    let start = html.find(open).expect("the TOML") + open.len();
+    let end = start + html[start..].find("</pre>").unwrap();
+    assert_eq!(&unescape(&html[start..end]), toml);
+    let hash = html::sha256_hex(toml.as_bytes());
+    assert!(html.contains(&format!(
+        "<td>SHA-256 of its TOML (below)</td><td>{hash}</td>"
+    )));
+    assert!(html.contains(&format!("{} bytes", toml.len())));
+    assert!(html.contains(&format!("SHA-256 of its TOML {}…", &hash[..16])));
+    assert!(html.contains("The case, built in code: its keys as TOML"));
+    assert!(html.contains(&format!(
+        "<td>case (built in code)</td><td>{}</td>",
+        precrash::report::markup::escape(BUILT_IN_CODE)
+    )));
+    assert!(html.contains("none: the report was made in code"));
+    assert!(!html.contains("The case file, exactly as read"));
+    assert!(!html.contains(&html::sha256_hex(SEED_TEXT.as_bytes())));
+    // The TOML shown is a case file of the same case.
+    let mut back = case::from_str(toml, Path::new(BUILT_IN_CODE)).unwrap();
+    back.text = case.text.clone();
+    assert_eq!(back, case);
+
+    // Keys that could not be written as TOML: a statement, shown and hashed.
+    let mut untold = case.clone();
+    untold.text = CaseText::Built(Err("a value TOML cannot hold".into()));
+    let html = html::document(&ReportInput::new(&untold, &analysis, &options.settings));
+    assert!(!html.contains(open), "no case text to show");
+    let open = "<p class=\"note\">This case was built in code";
+    let start = html.find(open).expect("the statement") + "<p class=\"note\">".len();
+    let end = start + html[start..].find("</p>").unwrap();
+    let statement = unescape(&html[start..end]);
+    assert!(
+        statement.contains("a value TOML cannot hold"),
+        "{statement}"
+    );
+    assert!(
+        statement.contains("No text of the case can be shown"),
+        "{statement}"
+    );
+    let hash = html::sha256_hex(statement.as_bytes());
+    assert!(html.contains(&format!(
+        "<td>SHA-256 of the statement (below)</td><td>{hash}</td>"
+    )));
+}
+
 #[test]
 fn seed_report_is_self_contained() {
     let html = seed_report();

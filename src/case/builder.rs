@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use super::raw::{RawCase, RawImpact, RawPriors, RawProtocol, RawTruth, RawVehicle};
-use super::{Case, CaseError, ModelKind};
+use super::{Case, CaseError, CaseText, ModelKind};
 
 /// The name a case built in code goes by in messages, unless
 /// [`CaseBuilder::source`] names another.
@@ -142,9 +142,11 @@ impl CaseBuilder {
 
     /// Validates the keys as [`super::from_str`] validates a file's: the
     /// same [`CaseError`]s (without a line, as there is no text), and the
-    /// same warnings in [`Case::warnings`].
+    /// same warnings in [`Case::warnings`]. The case's [`Case::text`] is
+    /// [`CaseText::Built`]: the keys written as TOML, for the report.
     pub fn build(self) -> Result<Case, CaseError> {
-        super::parse::from_raw(self.raw, &self.source, None)
+        let text = CaseText::Built(toml::to_string(&self.raw).map_err(|e| e.to_string()));
+        super::parse::from_raw(self.raw, &self.source, text)
     }
 }
 

@@ -511,6 +511,23 @@ pub struct Case {
     /// of `docs/case-format.md`), each naming the file and the key; shown
     /// when the case is loaded.
     pub warnings: Vec<String>,
+    /// The text the case comes from: a file's exact text, or the TOML of
+    /// the keys of a case built in code. The HTML report shows it and
+    /// hashes it in its audit record.
+    pub text: CaseText,
+}
+
+/// The text a [`Case`] comes from, as the HTML report's audit record shows
+/// it (`docs/report.md`, "Audit record").
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum CaseText {
+    /// Read from a file or a string ([`read`], [`from_str`]): the exact text.
+    Read(String),
+    /// Built in code ([`CaseBuilder`]): no file exists. `Ok`: the builder's
+    /// keys written as TOML, a case file that reads back as the same case;
+    /// `Err`: why the keys could not be written as TOML.
+    Built(Result<String, String>),
 }
 
 /// `[protocol]`: what a simulator's protocol states; recorded, not fitted.

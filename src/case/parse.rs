@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::raw::RawCase;
-use super::{Case, CaseError, diagnostics, validate};
+use super::{Case, CaseError, CaseText, diagnostics, validate};
 
 /// Reads and validates the case file at `path`.
 pub fn read(path: &Path) -> Result<Case, CaseError> {
@@ -21,17 +21,22 @@ pub fn read_text(path: &Path) -> Result<String, CaseError> {
     diagnostics::utf8(bytes, path)
 }
 
-/// Validates case text; `path` is only used in messages and kept in the case.
+/// Validates case text; `path` is only used in messages and kept in the case,
+/// and so is the text ([`Case::text`]).
 pub fn from_str(text: &str, path: &Path) -> Result<Case, CaseError> {
     let raw = diagnostics::deserialize(text, path)?;
-    from_raw(raw, path, Some(text))
+    from_raw(raw, path, CaseText::Read(text.to_string()))
 }
 
-/// Validates the keys of a case; errors and warnings are located in `text`
-/// where the keys were read from one.
-pub(super) fn from_raw(raw: RawCase, path: &Path, text: Option<&str>) -> Result<Case, CaseError> {
-    let located = |key: &str| text.and_then(|t| diagnostics::locate(t, key));
-    let (mut case, warnings) = validate::case(raw, path).map_err(|e| match &e {
+/// Validates the keys of a case; errors and warnings are located in the
+/// text where the keys were read from one ([`CaseText::Read`]).
+pub(super) fn from_raw(raw: RawCase, path: &Path, text: CaseText) -> Result<Case, CaseError> {
+    let read = match &text {
+        CaseText::Read(t) => Some(t.clone()),
+        CaseText::Built(_) => None,
+    };
+    let located = |key: &str| read.as_deref().and_then(|t| diagnostics::locate(t, key));
+    let (mut case, warnings) = validate::case(raw, path, text).map_err(|e| match &e {
         CaseError::Invalid { key, at: None, .. } => {
             let at = located(key);
             e.at(at)

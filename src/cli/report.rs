@@ -101,12 +101,8 @@ pub fn run(args: ReportArgs) -> ExitCode {
         Ok(o) => o,
         Err(e) => return fail(&e.to_string()),
     };
-    // The exact text is hashed and shown, and the same text is parsed.
-    let text = match case::read_text(&c.case) {
-        Ok(t) => t,
-        Err(e) => return fail(&e.to_string()),
-    };
-    let mut case = match case::from_str(&text, &c.case) {
+    // The exact text is hashed and shown (`Case::text`): the text parsed.
+    let mut case = match case::read(&c.case) {
         Ok(case) => case,
         Err(e) => return fail(&e.to_string()),
     };
@@ -150,15 +146,12 @@ pub fn run(args: ReportArgs) -> ExitCode {
             ""
         }
     );
-    let source_name = c.case.display().to_string();
     let doc = html::document(&ReportInput {
         case: &case,
-        source_text: &text,
-        source_name: &source_name,
         analysis: &analysis,
         settings,
         model_override,
-        command: &command,
+        command: Some(&command),
         units: c.units.system(),
     });
     let name = out.name().to_string();

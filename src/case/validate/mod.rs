@@ -16,18 +16,22 @@ use super::diagnostics::clip;
 use super::ranges::{self, Range, num};
 use super::raw::{RawCase, RawProtocol, RawVehicle};
 use super::units::{self, Kind};
-use super::{Case, CaseError, Measured, ModelKind, Protocol};
+use super::{Case, CaseError, CaseText, Measured, ModelKind, Protocol};
 
 pub(crate) use forms::Input;
 
 /// Validates `raw`, read from `file`; also returns the warnings, each as
 /// (key, message).
-pub(crate) fn case(raw: RawCase, file: &Path) -> Result<(Case, Vec<(String, String)>), CaseError> {
+pub(crate) fn case(
+    raw: RawCase,
+    file: &Path,
+    text: CaseText,
+) -> Result<(Case, Vec<(String, String)>), CaseError> {
     let v = Validator {
         file,
         warnings: RefCell::new(Vec::new()),
     };
-    let case = v.case(raw)?;
+    let case = v.case(raw, text)?;
     Ok((case, v.warnings.into_inner()))
 }
 
@@ -324,7 +328,7 @@ impl Validator<'_> {
         Ok(())
     }
 
-    fn case(&self, raw: RawCase) -> Result<Case, CaseError> {
+    fn case(&self, raw: RawCase, text: CaseText) -> Result<Case, CaseError> {
         let name = self.required(raw.name, "name", "a string naming the case")?;
         if name.trim().is_empty() {
             return Err(self.err("name", "expected a non-empty string"));
@@ -384,6 +388,7 @@ impl Validator<'_> {
             protocol,
             scene,
             warnings: Vec::new(),
+            text,
         };
         match case.planar_data_error() {
             Some(e) => Err(e),

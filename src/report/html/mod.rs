@@ -5,6 +5,12 @@
 //! Sections: summary, sketch at impact, inputs, results, residuals, χ²
 //! profile over θ, Monte Carlo, protocol checks, and the audit record (the
 //! exact input file, its SHA-256, the precrash version and the settings).
+//!
+//! A report needs a [`crate::case::Case`] and nothing else
+//! ([`crate::report::html::report`]): its [`crate::case::Case::text`] is
+//! what the audit record shows and hashes, the file's exact text or, for a
+//! case built in code ([`crate::case::CaseBuilder`]), its keys written as
+//! TOML.
 //! The report holds no date and no path but the one given, so the same
 //! file, version and settings give a byte-identical report.
 //!
@@ -15,10 +21,10 @@
 
 use std::fmt::Write;
 
-use crate::case::{Case, ModelKind};
+use crate::case::{Case, CaseError, CaseText, ModelKind};
 use crate::estimation::Settings;
 
-use super::analysis::Analysis;
+use super::analysis::{self, Analysis};
 
 mod audit;
 mod checks;
@@ -55,22 +61,101 @@ pub struct ModelOverride {
 /// What the report is made of.
 #[derive(Debug, Clone, Copy)]
 pub struct ReportInput<'a> {
-    /// The validated case (with any `--model` override applied).
+    /// The validated case (with any `--model` override applied). Its
+    /// [`Case::source`] is the name the report gives it, its [`Case::text`]
+    /// what the audit record shows and hashes.
     pub case: &'a Case,
-    /// The exact text of the case file.
-    pub source_text: &'a str,
-    /// The case file's name as given on the command line.
-    pub source_name: &'a str,
     /// The reconstruction and what the report computed with it.
     pub analysis: &'a Analysis,
     /// The solver settings.
     pub settings: &'a Settings,
     /// `--model`, where it overrode the case's model.
     pub model_override: Option<ModelOverride>,
-    /// The command line that makes this report again.
-    pub command: &'a str,
+    /// The command line that makes this report again; `None` for a report
+    /// made in code.
+    pub command: Option<&'a str>,
     /// `--units`: US customary figures beside SI where `Us`.
     pub units: crate::units::System,
+}
+
+impl<'a> ReportInput<'a> {
+    /// The report of `case` with its `analysis` (made with `settings`): no
+    /// `--model` override, no command line, metric units.
+    pub fn new(case: &'a Case, analysis: &'a Analysis, settings: &'a Settings) -> Self {
+        Self {
+            case,
+            analysis,
+            settings,
+            model_override: None,
+            command: None,
+            units: crate::units::System::Metric,
+        }
+    }
+}
+
+/// The report of `case` alone: analysed with `options`
+/// ([`analysis::analyse`]) and written as [`document`] writes it, metric,
+/// with no command line. A case built in code gets its keys as TOML in the
+/// audit record.
+///
+/// # Errors
+///
+/// The case's [`CaseError`] where it cannot be posed as an inverse problem.
+pub fn report(case: &Case, options: &analysis::Options<'_>) -> Result<String, CaseError> {
+    let analysis = analysis::analyse(case, options)?;
+    Ok(document(&ReportInput::new(
+        case,
+        &analysis,
+        &options.settings,
+    )))
+}
+
+/// What the audit record shows of the case, and hashes.
+pub(super) struct Shown<'a> {
+    /// The name the case goes by (a path, or the builder's name).
+    pub(super) name: String,
+    /// The text shown: the file's, the TOML of a case built in code, or a
+    /// statement that no text exists.
+    pub(super) text: std::borrow::Cow<'a, str>,
+    /// What the text is.
+    pub(super) kind: ShownKind,
+    /// Its SHA-256 ([`sha256_hex`]).
+    pub(super) hash: String,
+}
+
+/// What [`Shown::text`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum ShownKind {
+    /// A case file's exact text.
+    File,
+    /// The keys of a case built in code, as TOML.
+    BuiltToml,
+    /// A statement: the keys of a case built in code could not be written.
+    BuiltStatement,
+}
+
+impl<'a> Shown<'a> {
+    fn of(case: &'a Case) -> Self {
+        let name = case.source.display().to_string();
+        let (text, kind): (std::borrow::Cow<'a, str>, ShownKind) = match &case.text {
+            CaseText::Read(t) => (t.as_str().into(), ShownKind::File),
+            CaseText::Built(Ok(t)) => (t.as_str().into(), ShownKind::BuiltToml),
+            CaseText::Built(Err(e)) => (
+                format!(
+                    "This case was built in code ({name}), not read from a file, and its keys could not be written as TOML: {e}. No text of the case can be shown; the inputs section lists the values used."
+                )
+                .into(),
+                ShownKind::BuiltStatement,
+            ),
+        };
+        let hash = sha256_hex(text.as_bytes());
+        Self {
+            name,
+            text,
+            kind,
+            hash,
+        }
+    }
 }
 
 const SECTIONS: [(&str, &str); 9] = [
@@ -102,7 +187,7 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 pub fn document(input: &ReportInput<'_>) -> String {
     let r = &input.analysis.result;
     let case = input.case;
-    let hash = sha256_hex(input.source_text.as_bytes());
+    let shown = Shown::of(case);
     let mut d = Doc { o: String::new() };
     d.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     d.raw("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
@@ -113,7 +198,7 @@ pub fn document(input: &ReportInput<'_>) -> String {
     );
     let _ = writeln!(d.o, "<style>{CSS}</style>\n</head>\n<body>");
 
-    summary::header(&mut d, input, &hash);
+    summary::header(&mut d, input, &shown);
     summary::summary(&mut d, r, input.units);
     d.raw("<nav class=\"toc\"><strong>Contents</strong><ol>");
     for (id, title) in SECTIONS.iter().skip(1) {
@@ -127,7 +212,7 @@ pub fn document(input: &ReportInput<'_>) -> String {
     chi2_profile::profile_section(&mut d, &input.analysis.profile);
     monte_carlo::monte_carlo_section(&mut d, r);
     protocol_checks::protocol_section(&mut d, &input.analysis.protocol);
-    audit::audit_section(&mut d, input, &hash);
+    audit::audit_section(&mut d, input, &shown);
     d.raw("</body>\n</html>\n");
     d.o
 }

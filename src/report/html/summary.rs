@@ -8,9 +8,9 @@ use crate::units::{self, kmh};
 
 use super::doc::Doc;
 use super::format::{ci_text, deg, origin, pm};
-use super::{ReportInput, VERSION};
+use super::{ReportInput, Shown, ShownKind, VERSION};
 
-pub(super) fn header(d: &mut Doc, input: &ReportInput<'_>, hash: &str) {
+pub(super) fn header(d: &mut Doc, input: &ReportInput<'_>, shown: &Shown<'_>) {
     let case = input.case;
     let r = &input.analysis.result;
     d.raw("<header>\n");
@@ -34,12 +34,21 @@ pub(super) fn header(d: &mut Doc, input: &ReportInput<'_>, hash: &str) {
         ),
         None => String::new(),
     };
+    let case_is = match shown.kind {
+        ShownKind::File => format!("Case file {} · SHA-256", shown.name),
+        ShownKind::BuiltToml => {
+            format!("Case built in code ({}) · SHA-256 of its TOML", shown.name)
+        }
+        ShownKind::BuiltStatement => format!(
+            "Case built in code ({}), no text to show · SHA-256 of the statement",
+            shown.name
+        ),
+    };
     d.p(
         "meta",
         &format!(
-            "Case file {} · SHA-256 {}… · model {model}{over} · precrash {VERSION}",
-            input.source_name,
-            &hash[..16]
+            "{case_is} {}… · model {model}{over} · precrash {VERSION}",
+            &shown.hash[..16]
         ),
     );
     d.raw("</header>\n");
