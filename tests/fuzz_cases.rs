@@ -1,14 +1,21 @@
 //! Seeded structured fuzz (issue 10): mutated case files and run CSVs through
-//! the parser and validator in-process, and mutated-but-valid cases through
-//! the solver under a reduced evaluation budget (never a wall-clock limit)
-//! and, for some, through the binary.
+//! the parser and validator in-process (proptest: at least 10 000 inputs),
+//! and mutated-but-valid cases through the solver under a reduced evaluation
+//! budget (never a wall-clock limit) and, for some, through the binary.
 //!
 //! Checks: no panic; every case/CSV error names the file and a key
 //! (`` `key` ``) or a line; a converged answer has finite speeds, headings,
 //! χ² and σ; the binary exits 0, 1 or 2 and prints no NaN or infinity in its
-//! JSON. The generator is `precrash::rng::SplitMix64` with fixed seeds, so a
-//! failure names an input that reproduces.
+//! JSON.
+//!
+//! The parser fuzz draws each input as a list of edits of a shipped file
+//! (proptest strategies below), from a fixed ChaCha seed and with no failure
+//! file written, so it is the same on every run; a failure is shrunk to the
+//! fewest, simplest edits that still fail and printed with the input. The
+//! end-to-end part draws its perturbations with `precrash::rng::SplitMix64`
+//! from fixed seeds.
 
+use std::cell::Cell;
 use std::io::Cursor;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -19,6 +26,9 @@ use precrash::estimation::{self, Settings};
 use precrash::internals::problem::Problem;
 use precrash::protocol::csv::{CsvRuns, parse_row};
 use precrash::rng::SplitMix64;
+use proptest::prelude::*;
+use proptest::sample::{Index, select};
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
 const CASES: [(&str, &str); 6] = [
     (
@@ -74,6 +84,7 @@ const EXTREMES: [&str; 16] = [
     "2.5",
 ];
 
+/// Values of another type, for `key = value`.
 const VALUES: [&str; 10] = [
     "\"text\"",
     "{ a = 1 }",
@@ -87,16 +98,65 @@ const VALUES: [&str; 10] = [
     "{ uniform = [2.0, 1.0] }",
 ];
 
-fn pick<'a, T>(rng: &mut SplitMix64, xs: &'a [T]) -> &'a T {
-    &xs[(rng.next_u64() % xs.len() as u64) as usize]
+/// Text inserted into a case file.
+const CASE_JUNK: [&str; 11] = [
+    "\"",
+    "[",
+    "]]",
+    "\n[[vehicles]]\n",
+    "\n[impact]\n",
+    " = ",
+    "#",
+    "\u{0}",
+    "é",
+    "\n[vehicles.after]\nframe = \"ground\"\n",
+    "'''",
+];
+
+/// Odd CSV fields besides the extreme numbers.
+const ODD_FIELDS: [&str; 9] = [
+    "",
+    "\"\"",
+    "\"1,2\"",
+    "\"a\"\"b\"",
+    " 3 ",
+    "#x",
+    "abc",
+    "1e",
+    "--1",
+];
+
+/// Bytes inserted into a CSV: non-UTF-8, NUL, quotes, line ends.
+const CSV_JUNK: [&[u8]; 10] = [
+    b"\xff",
+    b"\xc3",
+    b"\xe2\x82",
+    b"\x00",
+    b"\"",
+    b"\n",
+    b"\r",
+    b"\n#comment\n",
+    b"\n\n",
+    b"\"a\nb\"",
+];
+
+/// Header names a column may be renamed to.
+const COLUMN_NAMES: [&str; 6] = ["", "run", "m1", "x", "RUN", "m1 "];
+
+/// The seed of the parser fuzz's ChaCha generator (32 bytes).
+const SEED: [u8; 32] = *b"precrash issue 10 parser fuzz 01";
+
+/// `i` of `n` items (0 where there are none).
+fn at(i: &Index, n: usize) -> usize {
+    if n == 0 { 0 } else { i.index(n) }
 }
 
-fn below(rng: &mut SplitMix64, n: usize) -> usize {
-    if n == 0 {
-        0
-    } else {
-        (rng.next_u64() % n as u64) as usize
+fn floor_char(text: &str, mut i: usize) -> usize {
+    i = i.min(text.len());
+    while !text.is_char_boundary(i) {
+        i -= 1;
     }
+    i
 }
 
 /// Byte spans of the numbers in `text` (not parts of names such as `run-00` or `vx1`).
@@ -124,171 +184,181 @@ fn numbers(text: &str) -> Vec<(usize, usize)> {
     spans
 }
 
-fn floor_char(text: &str, mut i: usize) -> usize {
-    i = i.min(text.len());
-    while !text.is_char_boundary(i) {
-        i -= 1;
-    }
-    i
+/// One edit of case text (TOML).
+#[derive(Debug, Clone)]
+enum CaseEdit {
+    /// A number replaced by an extreme one.
+    Number(Index, &'static str),
+    DeleteLine(Index),
+    DuplicateLine(Index),
+    /// `key = value` → `key = other`: a value of another type.
+    Retype(Index, &'static str),
+    /// The text cut at a byte.
+    Truncate(Index),
+    /// A UTF-8 byte-order mark in front.
+    Bom,
+    /// CRLF line ends.
+    Crlf,
+    /// Text inserted at a byte.
+    Insert(Index, &'static str),
+    SwapLines(Index, Index),
 }
 
-/// One random mutation of case text (TOML).
-fn mutate_case(rng: &mut SplitMix64, text: &str) -> String {
+fn case_edit() -> impl Strategy<Value = CaseEdit> {
+    prop_oneof![
+        4 => (any::<Index>(), select(&EXTREMES[..])).prop_map(|(i, x)| CaseEdit::Number(i, x)),
+        1 => any::<Index>().prop_map(CaseEdit::DeleteLine),
+        1 => any::<Index>().prop_map(CaseEdit::DuplicateLine),
+        1 => (any::<Index>(), select(&VALUES[..])).prop_map(|(i, v)| CaseEdit::Retype(i, v)),
+        1 => any::<Index>().prop_map(CaseEdit::Truncate),
+        1 => Just(CaseEdit::Bom),
+        1 => Just(CaseEdit::Crlf),
+        1 => (any::<Index>(), select(&CASE_JUNK[..])).prop_map(|(i, j)| CaseEdit::Insert(i, j)),
+        1 => (any::<Index>(), any::<Index>()).prop_map(|(i, j)| CaseEdit::SwapLines(i, j)),
+    ]
+}
+
+/// `text` with `edit` applied.
+fn edit_case(text: &str, edit: &CaseEdit) -> String {
     let lines: Vec<&str> = text.split('\n').collect();
-    match below(rng, 12) {
-        0..=3 => {
+    let owned = || lines.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    match edit {
+        CaseEdit::Number(i, x) => {
             let spans = numbers(text);
             if spans.is_empty() {
                 return text.to_string();
             }
-            let (a, b) = *pick(rng, &spans);
-            format!("{}{}{}", &text[..a], pick(rng, &EXTREMES), &text[b..])
+            let (a, b) = spans[at(i, spans.len())];
+            format!("{}{x}{}", &text[..a], &text[b..])
         }
-        4 => {
-            let k = below(rng, lines.len());
-            let mut l = lines.clone();
-            l.remove(k);
+        CaseEdit::DeleteLine(i) => {
+            let mut l = owned();
+            l.remove(at(i, l.len()));
             l.join("\n")
         }
-        5 => {
-            let k = below(rng, lines.len());
-            let mut l = lines.clone();
-            l.insert(k, lines[k]);
+        CaseEdit::DuplicateLine(i) => {
+            let mut l = owned();
+            let k = at(i, l.len());
+            l.insert(k, lines[k].to_string());
             l.join("\n")
         }
-        6 => {
-            // Swap a value's type: `key = value` → `key = other`.
+        CaseEdit::Retype(i, v) => {
             let with_eq: Vec<usize> = (0..lines.len())
                 .filter(|&k| lines[k].contains(" = "))
                 .collect();
             if with_eq.is_empty() {
                 return text.to_string();
             }
-            let k = *pick(rng, &with_eq);
+            let k = with_eq[at(i, with_eq.len())];
             let key = lines[k].split(" = ").next().unwrap_or_default();
-            let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
-            l[k] = format!("{key} = {}", pick(rng, &VALUES));
+            let mut l = owned();
+            l[k] = format!("{key} = {v}");
             l.join("\n")
         }
-        7 => {
-            let cut = floor_char(text, below(rng, text.len() + 1));
-            text[..cut].to_string()
+        CaseEdit::Truncate(i) => text[..floor_char(text, at(i, text.len() + 1))].to_string(),
+        CaseEdit::Bom => format!("\u{feff}{text}"),
+        CaseEdit::Crlf => text.replace('\n', "\r\n"),
+        CaseEdit::Insert(i, junk) => {
+            let k = floor_char(text, at(i, text.len() + 1));
+            format!("{}{junk}{}", &text[..k], &text[k..])
         }
-        8 => format!("\u{feff}{text}"),
-        9 => text.replace('\n', "\r\n"),
-        10 => {
-            let at = floor_char(text, below(rng, text.len() + 1));
-            let junk = pick(
-                rng,
-                &[
-                    "\"",
-                    "[",
-                    "]]",
-                    "\n[[vehicles]]\n",
-                    "\n[impact]\n",
-                    " = ",
-                    "#",
-                    "\u{0}",
-                    "é",
-                    "\n[vehicles.after]\nframe = \"ground\"\n",
-                    "'''",
-                ],
-            );
-            format!("{}{}{}", &text[..at], junk, &text[at..])
-        }
-        _ => {
-            // Swap two lines.
-            let (i, j) = (below(rng, lines.len()), below(rng, lines.len()));
-            let mut l = lines.clone();
-            l.swap(i, j);
+        CaseEdit::SwapLines(i, j) => {
+            let mut l = owned();
+            let n = l.len();
+            l.swap(at(i, n), at(j, n));
             l.join("\n")
         }
     }
 }
 
-/// Bytes inserted into a CSV: non-UTF-8, NUL, quotes, line ends.
-const CSV_JUNK: [&[u8]; 10] = [
-    b"\xff",
-    b"\xc3",
-    b"\xe2\x82",
-    b"\x00",
-    b"\"",
-    b"\n",
-    b"\r",
-    b"\n#comment\n",
-    b"\n\n",
-    b"\"a\nb\"",
-];
+/// One edit of CSV bytes.
+#[derive(Debug, Clone)]
+enum CsvEdit {
+    /// A field (line, field) replaced by an extreme number or an odd field.
+    Field(Index, Index, &'static str),
+    DeleteLine(Index),
+    DuplicateLine(Index),
+    /// A field deleted (`true`) or duplicated: a column shift.
+    Shift(Index, Index, bool),
+    /// The bytes cut.
+    Truncate(Index),
+    /// A UTF-8 byte-order mark in front.
+    Bom,
+    /// CRLF line ends.
+    Crlf,
+    /// Bytes inserted.
+    Insert(Index, &'static [u8]),
+    /// A header column renamed.
+    Rename(Index, &'static str),
+}
 
-/// One random mutation of CSV bytes.
-fn mutate_csv(rng: &mut SplitMix64, bytes: &[u8]) -> Vec<u8> {
+fn csv_edit() -> impl Strategy<Value = CsvEdit> {
+    let value = prop_oneof![3 => select(&EXTREMES[..]), 2 => select(&ODD_FIELDS[..])];
+    prop_oneof![
+        4 => (any::<Index>(), any::<Index>(), value).prop_map(|(l, f, v)| CsvEdit::Field(l, f, v)),
+        1 => any::<Index>().prop_map(CsvEdit::DeleteLine),
+        1 => any::<Index>().prop_map(CsvEdit::DuplicateLine),
+        1 => (any::<Index>(), any::<Index>(), any::<bool>())
+            .prop_map(|(l, f, d)| CsvEdit::Shift(l, f, d)),
+        1 => any::<Index>().prop_map(CsvEdit::Truncate),
+        1 => Just(CsvEdit::Bom),
+        1 => Just(CsvEdit::Crlf),
+        1 => (any::<Index>(), select(&CSV_JUNK[..])).prop_map(|(i, j)| CsvEdit::Insert(i, j)),
+        1 => (any::<Index>(), select(&COLUMN_NAMES[..])).prop_map(|(i, c)| CsvEdit::Rename(i, c)),
+    ]
+}
+
+/// `bytes` with `edit` applied.
+fn edit_csv(bytes: &[u8], edit: &CsvEdit) -> Vec<u8> {
     let text = String::from_utf8_lossy(bytes).into_owned();
     let lines: Vec<&str> = text.split('\n').collect();
-    match below(rng, 12) {
-        0..=3 => {
-            // Replace one field with an extreme or odd value.
-            let k = below(rng, lines.len());
-            let mut fields: Vec<String> = lines[k].split(',').map(|s| s.to_string()).collect();
-            let f = below(rng, fields.len());
-            let odd = [
-                "",
-                "\"\"",
-                "\"1,2\"",
-                "\"a\"\"b\"",
-                " 3 ",
-                "#x",
-                "abc",
-                "1e",
-                "--1",
-            ];
-            fields[f] = if rng.uniform() < 0.6 {
-                pick(rng, &EXTREMES).to_string()
-            } else {
-                pick(rng, &odd).to_string()
-            };
-            let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    let owned = || lines.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    match edit {
+        CsvEdit::Field(line, field, value) => {
+            let k = at(line, lines.len());
+            let mut fields: Vec<&str> = lines[k].split(',').collect();
+            let f = at(field, fields.len());
+            fields[f] = value;
+            let mut l = owned();
             l[k] = fields.join(",");
             l.join("\n").into_bytes()
         }
-        4 => {
-            let mut l = lines.clone();
-            l.remove(below(rng, lines.len()));
+        CsvEdit::DeleteLine(i) => {
+            let mut l = owned();
+            l.remove(at(i, l.len()));
             l.join("\n").into_bytes()
         }
-        5 => {
-            let k = below(rng, lines.len());
-            let mut l = lines.clone();
-            l.insert(k, lines[k]);
+        CsvEdit::DuplicateLine(i) => {
+            let mut l = owned();
+            let k = at(i, l.len());
+            l.insert(k, lines[k].to_string());
             l.join("\n").into_bytes()
         }
-        6 => {
-            // Delete or duplicate a field (a column shift).
-            let k = below(rng, lines.len());
+        CsvEdit::Shift(line, field, delete) => {
+            let k = at(line, lines.len());
             let mut fields: Vec<&str> = lines[k].split(',').collect();
-            let f = below(rng, fields.len());
-            if rng.uniform() < 0.5 {
+            let f = at(field, fields.len());
+            if *delete {
                 fields.remove(f);
             } else {
                 fields.insert(f, fields[f]);
             }
-            let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+            let mut l = owned();
             l[k] = fields.join(",");
             l.join("\n").into_bytes()
         }
-        7 => bytes[..below(rng, bytes.len() + 1)].to_vec(),
-        8 => [b"\xef\xbb\xbf".as_slice(), bytes].concat(),
-        9 => text.replace('\n', "\r\n").into_bytes(),
-        10 => {
-            let at = below(rng, bytes.len() + 1);
-            let junk = *pick(rng, &CSV_JUNK);
-            [&bytes[..at], junk, &bytes[at..]].concat()
+        CsvEdit::Truncate(i) => bytes[..at(i, bytes.len() + 1)].to_vec(),
+        CsvEdit::Bom => [b"\xef\xbb\xbf".as_slice(), bytes].concat(),
+        CsvEdit::Crlf => text.replace('\n', "\r\n").into_bytes(),
+        CsvEdit::Insert(i, junk) => {
+            let k = at(i, bytes.len() + 1);
+            [&bytes[..k], junk, &bytes[k..]].concat()
         }
-        _ => {
-            // Rename a header column.
-            let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
-            let mut cols: Vec<String> = l[0].split(',').map(|s| s.to_string()).collect();
-            let c = below(rng, cols.len());
-            cols[c] = pick(rng, &["", "run", "m1", "x", "RUN", "m1 "]).to_string();
+        CsvEdit::Rename(i, name) => {
+            let mut l = owned();
+            let mut cols: Vec<&str> = lines[0].split(',').collect();
+            let c = at(i, cols.len());
+            cols[c] = name;
             l[0] = cols.join(",");
             l.join("\n").into_bytes()
         }
@@ -321,18 +391,48 @@ fn show(input: &[u8]) -> String {
     }
 }
 
+/// A runner of `cases` inputs from the fixed seed, writing no failure file.
+fn runner(cases: usize, stream: u8) -> TestRunner {
+    let config = Config {
+        cases: cases as u32,
+        failure_persistence: None,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        fork: false,
+        timeout: 0,
+        verbose: 0,
+        ..Config::default()
+    };
+    let mut seed = SEED;
+    seed[31] ^= stream;
+    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &seed))
+}
+
+/// Counts of one part of the parser fuzz.
+#[derive(Default)]
+struct Counts {
+    inputs: Cell<usize>,
+    accepted: Cell<usize>,
+    posed: Cell<usize>,
+    errors: Cell<usize>,
+}
+
+fn bump(c: &Cell<usize>) {
+    c.set(c.get() + 1);
+}
+
+/// Case files: the parser (`case::from_str`) and, for a case it accepts,
+/// the validator of the inverse problem (`Problem::from_case`).
 #[test]
-fn parser_and_validator_fuzz() {
-    let mut failures: Vec<String> = Vec::new();
-    let (mut parsed, mut posed, mut rejected) = (0usize, 0usize, 0usize);
-    let mut rng = SplitMix64::new(0x1000_0010);
-    for i in 0..CASE_INPUTS {
-        let (name, source) = *pick(&mut rng, &CASES);
-        let mut text = source.to_string();
-        for _ in 0..1 + below(&mut rng, 3) {
-            text = mutate_case(&mut rng, &text);
-        }
-        let file = PathBuf::from(format!("fuzz/{i}-{name}"));
+fn parser_and_validator_fuzz_of_case_files() {
+    let counts = Counts::default();
+    let inputs = (0..CASES.len(), prop::collection::vec(case_edit(), 1..=3));
+    let result = runner(CASE_INPUTS, 0).run(&inputs, |(k, edits)| {
+        bump(&counts.inputs);
+        let (name, source) = CASES[k];
+        let text = edits
+            .iter()
+            .fold(source.to_string(), |t, e| edit_case(&t, e));
+        let file = PathBuf::from(format!("fuzz/{name}"));
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             let mut messages = Vec::new();
             let mut ok = (false, false);
@@ -348,42 +448,60 @@ fn parser_and_validator_fuzz() {
             }
             (messages, ok)
         }));
-        match outcome {
-            Err(p) => failures.push(format!(
-                "case input {i} ({name}) panicked: {}\n--- input ---\n{}",
+        let (messages, ok) = outcome.map_err(|p| {
+            TestCaseError::fail(format!(
+                "{name} panicked: {}\n--- input ---\n{}",
                 panic_text(p.as_ref()),
                 show(text.as_bytes())
-            )),
-            Ok((messages, ok)) => {
-                parsed += ok.0 as usize;
-                posed += ok.1 as usize;
-                for m in messages {
-                    rejected += 1;
-                    if !well_formed(&m, &file) {
-                        failures.push(format!(
-                            "case input {i} ({name}): message names no file+key/line: {m}\n--- input ---\n{}",
-                            show(text.as_bytes())
-                        ));
-                    }
-                }
+            ))
+        })?;
+        if ok.0 {
+            bump(&counts.accepted);
+        }
+        if ok.1 {
+            bump(&counts.posed);
+        }
+        for m in messages {
+            bump(&counts.errors);
+            if !well_formed(&m, &file) {
+                return Err(TestCaseError::fail(format!(
+                    "{name}: message names no file+key/line: {m}\n--- input ---\n{}",
+                    show(text.as_bytes())
+                )));
             }
         }
+        Ok(())
+    });
+    println!(
+        "parser fuzz, case files: {} inputs ({} parsed, {} posed, {} errors)",
+        counts.inputs.get(),
+        counts.accepted.get(),
+        counts.posed.get(),
+        counts.errors.get()
+    );
+    if let Err(e) = result {
+        panic!("{e}");
     }
+    assert!(counts.inputs.get() >= CASE_INPUTS);
+    // The edits reach both sides: some inputs are refused, some accepted.
+    assert!(counts.errors.get() > 0 && counts.posed.get() > 0);
+}
 
-    let csv_source: Vec<u8> = RUNS_CSV
+/// Run CSVs: the reader (`CsvRuns`) and the row parser (`parse_row`).
+#[test]
+fn parser_fuzz_of_run_csvs() {
+    let counts = Counts::default();
+    let source: Vec<u8> = RUNS_CSV
         .lines()
         .take(8)
         .collect::<Vec<_>>()
         .join("\n")
         .into_bytes();
-    let (mut csv_rows, mut csv_errors) = (0usize, 0usize);
-    let mut rng = SplitMix64::new(0x1000_0011);
-    for i in 0..CSV_INPUTS {
-        let mut bytes = csv_source.clone();
-        for _ in 0..1 + below(&mut rng, 3) {
-            bytes = mutate_csv(&mut rng, &bytes);
-        }
-        let file = PathBuf::from(format!("fuzz/{i}-runs.csv"));
+    let inputs = prop::collection::vec(csv_edit(), 1..=3);
+    let result = runner(CSV_INPUTS, 1).run(&inputs, |edits| {
+        bump(&counts.inputs);
+        let bytes = edits.iter().fold(source.clone(), |b, e| edit_csv(&b, e));
+        let file = PathBuf::from("fuzz/runs.csv");
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             let mut messages = Vec::new();
             let mut rows = 0usize;
@@ -411,42 +529,48 @@ fn parser_and_validator_fuzz() {
             }
             (messages, rows)
         }));
-        match outcome {
-            Err(p) => failures.push(format!(
-                "CSV input {i} panicked: {}\n--- input ---\n{}",
+        let (messages, rows) = outcome.map_err(|p| {
+            TestCaseError::fail(format!(
+                "CSV panicked: {}\n--- input ---\n{}",
                 panic_text(p.as_ref()),
                 show(&bytes)
-            )),
-            Ok((messages, rows)) => {
-                csv_rows += rows;
-                for m in messages {
-                    csv_errors += 1;
-                    if !well_formed(&m, &file) {
-                        failures.push(format!(
-                            "CSV input {i}: message names no file+line: {m}\n--- input ---\n{}",
-                            show(&bytes)
-                        ));
-                    }
-                }
+            ))
+        })?;
+        counts.accepted.set(counts.accepted.get() + rows);
+        for m in messages {
+            bump(&counts.errors);
+            if !well_formed(&m, &file) {
+                return Err(TestCaseError::fail(format!(
+                    "CSV: message names no file+line: {m}\n--- input ---\n{}",
+                    show(&bytes)
+                )));
             }
         }
-    }
+        Ok(())
+    });
     println!(
-        "parser fuzz: {CASE_INPUTS} case inputs ({parsed} parsed, {posed} posed, {rejected} errors), \
-         {CSV_INPUTS} CSV inputs ({csv_rows} rows read, {csv_errors} errors), {} failures",
-        failures.len()
+        "parser fuzz, run CSVs: {} inputs ({} rows read, {} errors)",
+        counts.inputs.get(),
+        counts.accepted.get(),
+        counts.errors.get()
     );
-    assert!(
-        failures.is_empty(),
-        "{} failures; the first ones:\n\n{}",
-        failures.len(),
-        failures
-            .iter()
-            .take(5)
-            .cloned()
-            .collect::<Vec<_>>()
-            .join("\n\n")
-    );
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(counts.inputs.get() >= CSV_INPUTS);
+    assert!(counts.errors.get() > 0 && counts.accepted.get() > 0);
+}
+
+fn pick<'a, T>(rng: &mut SplitMix64, xs: &'a [T]) -> &'a T {
+    &xs[(rng.next_u64() % xs.len() as u64) as usize]
+}
+
+fn below(rng: &mut SplitMix64, n: usize) -> usize {
+    if n == 0 {
+        0
+    } else {
+        (rng.next_u64() % n as u64) as usize
+    }
 }
 
 /// Every number below `v` scaled by a factor from `f`, where `keep(key)`.
