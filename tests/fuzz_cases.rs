@@ -24,6 +24,7 @@ use std::process::Command;
 use precrash::case;
 use precrash::estimation::{self, Settings};
 use precrash::internals::problem::Problem;
+use precrash::protocol::batch::{self, InputError};
 use precrash::protocol::csv::{CsvRuns, parse_row};
 use precrash::rng::SplitMix64;
 use proptest::prelude::*;
@@ -487,7 +488,8 @@ fn parser_and_validator_fuzz_of_case_files() {
     assert!(counts.errors.get() > 0 && counts.posed.get() > 0);
 }
 
-/// Run CSVs: the reader (`CsvRuns`) and the row parser (`parse_row`).
+/// Run CSVs: the reader (`CsvRuns`) and the row parser (`parse_row`), and
+/// `fit-theta`'s check pass (`batch::check_csv`) against them.
 #[test]
 fn parser_fuzz_of_run_csvs() {
     let counts = Counts::default();
@@ -498,6 +500,10 @@ fn parser_fuzz_of_run_csvs() {
         .join("\n")
         .into_bytes();
     let inputs = prop::collection::vec(csv_edit(), 1..=3);
+    let check_options = batch::Options {
+        chunk: 3,
+        ..batch::Options::default()
+    };
     let result = runner(CSV_INPUTS, 1).run(&inputs, |edits| {
         bump(&counts.inputs);
         let bytes = edits.iter().fold(source.clone(), |b, e| edit_csv(&b, e));
@@ -527,15 +533,29 @@ fn parser_fuzz_of_run_csvs() {
                     }
                 },
             }
-            (messages, rows)
+            // fit-theta's check pass (read in chunks of the same size) stops
+            // at the first of these errors, and at none where there is none.
+            let checked = CsvRuns::from_reader(Cursor::new(&bytes[..]), &file)
+                .map_err(InputError::from)
+                .and_then(|mut runs| batch::check_csv(&mut runs, &check_options, &mut |_| {}))
+                .err()
+                .map(|e| e.to_string());
+            (messages, rows, checked)
         }));
-        let (messages, rows) = outcome.map_err(|p| {
+        let (messages, rows, checked) = outcome.map_err(|p| {
             TestCaseError::fail(format!(
                 "CSV panicked: {}\n--- input ---\n{}",
                 panic_text(p.as_ref()),
                 show(&bytes)
             ))
         })?;
+        if checked.as_ref() != messages.first() {
+            return Err(TestCaseError::fail(format!(
+                "CSV: the check pass stops at {checked:?}, reading row by row at {:?}\n--- input ---\n{}",
+                messages.first(),
+                show(&bytes)
+            )));
+        }
         counts.accepted.set(counts.accepted.get() + rows);
         for m in messages {
             bump(&counts.errors);
