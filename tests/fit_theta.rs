@@ -81,9 +81,9 @@ fn noisy_runs_are_within_their_sigma_at_gaussian_rates() {
     for _ in 0..20_000 {
         let (run, theta, theta_b) = synthetic_run(&mut g, 0.05);
         let f = theta::fit(&run);
-        z_theta.push((f.theta.value - theta) / f.theta.sigma.unwrap());
+        z_theta.push((f.theta.value - theta) / f.theta.determined_sigma().unwrap());
         let tb = f.theta_b.unwrap();
-        z_theta_b.push((tb.value - theta_b) / tb.sigma.unwrap());
+        z_theta_b.push((tb.value - theta_b) / tb.determined_sigma().unwrap());
     }
     for (what, z) in [("θ", &z_theta), ("θ_b", &z_theta_b)] {
         let (c1, c2, c3) = (coverage(z, 1.0), coverage(z, 2.0), coverage(z, 3.0));
@@ -135,8 +135,9 @@ fn shipped_runs_record_their_theta_and_give_it_back() {
         // The description's generating ratios are the [truth] impulse's.
         assert!(rel(t, theta) < 1e-9 && rel(tb, theta_b) < 1e-9, "{p:?}");
         // 0.01 m/s of noise: the fitted θ within 4σ of the generating one.
-        let z = (f.theta.value - theta) / f.theta.sigma.unwrap();
-        let zb = (f.theta_b.unwrap().value - theta_b) / f.theta_b.unwrap().sigma.unwrap();
+        let z = (f.theta.value - theta) / f.theta.determined_sigma().unwrap();
+        let zb =
+            (f.theta_b.unwrap().value - theta_b) / f.theta_b.unwrap().determined_sigma().unwrap();
         assert!(z.abs() < 4.0 && zb.abs() < 4.0, "{p:?}: z {z}, {zb}");
     }
 }
@@ -273,9 +274,14 @@ fn pooled_values_match_a_second_computation() {
     // The prior: spread² + s²/n on φ, and θ = cot φ by the delta method.
     let prior = oblique.prior.unwrap();
     let sp = (spread * spread + var_phi / n).sqrt();
-    assert!(rel(prior.azimuth.sigma.unwrap(), sp) < 1e-12);
+    assert!(rel(prior.azimuth.determined_sigma().unwrap(), sp) < 1e-12);
     assert!(rel(prior.theta.value, 1.0 / mphi.tan()) < 1e-12);
-    assert!(rel(prior.theta.sigma.unwrap(), sp / mphi.sin().powi(2)) < 1e-12);
+    assert!(
+        rel(
+            prior.theta.determined_sigma().unwrap(),
+            sp / mphi.sin().powi(2)
+        ) < 1e-12
+    );
     // Quantiles: type 7 on the sorted φ; θ's are cot of φ's in reverse order
     // (every oblique φ is negative).
     let mut phis: Vec<f64> = mine.iter().map(|a| a.0).collect();
@@ -306,7 +312,12 @@ fn pooled_values_match_a_second_computation() {
     assert!((common.azimuth.value - beta[0]).abs() < 1e-10);
     assert!((common.elevation.unwrap().value - beta[1]).abs() < 1e-10);
     let cov = a.try_inverse().unwrap();
-    assert!(rel(common.azimuth.sigma.unwrap(), cov[(0, 0)].sqrt()) < 1e-8);
+    assert!(
+        rel(
+            common.azimuth.determined_sigma().unwrap(),
+            cov[(0, 0)].sqrt()
+        ) < 1e-8
+    );
     assert_eq!(common.dof, 2 * 18 - 2);
     // These runs were generated with different θ: one direction is rejected.
     assert!(common.p_value.unwrap() < 1e-6);
@@ -364,6 +375,28 @@ fn one_row() -> String {
     let row = csv::run_row(&run).unwrap();
     assert!(!row.contains('"'));
     row.trim_end_matches('\n').to_string()
+}
+
+/// A run's results are the crate's one value-with-σ type,
+/// `precrash::value::Measured` (no `theta::Uncertain` beside it), and keep
+/// their JSON: `{ "value", "sigma" }`, a σ that is not determined as null.
+#[test]
+fn run_results_are_the_shared_value_type() {
+    let (run, _) = parse(&one_row()).unwrap();
+    let f = theta::fit(&run);
+    let theta: precrash::value::Measured = f.theta;
+    let sigma = theta.determined_sigma().expect("a noisy run has a σ of θ");
+    assert!(sigma > 0.0 && sigma.is_finite());
+    let v = serde_json::to_value(theta).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort_unstable();
+    assert_eq!(keys, ["sigma", "value"]);
+    assert_eq!(v["sigma"], sigma);
+    let undetermined = precrash::value::Measured::undetermined(f.theta.value);
+    assert_eq!(
+        serde_json::to_value(undetermined).unwrap()["sigma"],
+        serde_json::Value::Null
+    );
 }
 
 fn parse(text: &str) -> Result<(Run, Option<String>), csv::RowError> {
@@ -549,7 +582,7 @@ fn what_fit_theta_writes_as_csv_reads_back() {
             f.theta.value
         );
         let sigma: f64 = rec[k("theta_sigma")].parse().unwrap();
-        assert!(rel(sigma, f.theta.sigma.unwrap()) < 1e-12);
+        assert!(rel(sigma, f.theta.determined_sigma().unwrap()) < 1e-12);
     }
 }
 
@@ -592,6 +625,12 @@ fn a_bad_row_stops_the_run_unless_skipped() {
         "{err}"
     );
     assert!(!err.contains("panicked"));
+    // Nothing of the good row before it is printed: the input is checked first.
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let out = precrash(&["fit-theta", p, "--json", "--skip-bad"]);
     assert_eq!(out.status.code(), Some(0));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -600,6 +639,95 @@ fn a_bad_row_stops_the_run_unless_skipped() {
     assert_eq!(v["runs"].as_array().unwrap().len(), 2);
     assert_eq!(v["pooled"]["runs"], 2);
     assert_eq!(v["runs"][1]["source"], format!("{p}:6"));
+}
+
+/// Bad input after good input, in every output form and in every kind of
+/// input (a row of a CSV, a case file in a directory, a CSV after good case
+/// files, a CSV read through a FIFO): exit 2 with the file and the line or
+/// key named, and nothing on stdout, not even the header. Every input is
+/// read and checked before the first byte is written.
+#[test]
+fn bad_input_prints_nothing_before_its_error() {
+    let d = dir("nothing-before");
+    let row = one_row();
+    let bad_row = with_field(&row, "izz2", "heavy");
+    // 200 good rows, then the bad one (line 202).
+    let good: Vec<String> = (0..200).map(|_| row.clone()).collect();
+    let csv = d.join("runs.csv");
+    std::fs::write(
+        &csv,
+        format!("{}\n{}\n{bad_row}\n{row}\n", header(), good.join("\n")),
+    )
+    .unwrap();
+    // A directory of cases: good ones, then one that is not a protocol
+    // (sorted last).
+    let cases = d.join("cases");
+    std::fs::create_dir_all(&cases).unwrap();
+    let seed = std::fs::read_to_string(root().join("cases/seed-table1.toml")).unwrap();
+    for k in 0..3 {
+        std::fs::write(cases.join(format!("a{k}.toml")), &seed).unwrap();
+    }
+    std::fs::write(
+        cases.join("z-bad.toml"),
+        seed.replacen("mass = 2895.0", "mass = -2895.0", 1),
+    )
+    .unwrap();
+    let good_csv = d.join("good.csv");
+    std::fs::write(&good_csv, format!("{}\n{row}\n", header())).unwrap();
+    let (c, k, g) = (
+        csv.to_str().unwrap(),
+        cases.to_str().unwrap(),
+        good_csv.to_str().unwrap(),
+    );
+    let shipped = root().join("cases/runs");
+    let shipped = shipped.to_str().unwrap();
+    for (inputs, says) in [
+        (vec![c], format!("{c}: line 202, column `izz2`")),
+        (vec![k], "z-bad.toml: key `vehicles[0].mass`".to_string()),
+        (vec![shipped, g, c], format!("{c}: line 202, column `izz2`")),
+    ] {
+        for form in [None, Some("--json"), Some("--csv")] {
+            let mut args = vec!["fit-theta"];
+            args.extend(&inputs);
+            args.extend(form);
+            let out = precrash(&args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains(&says), "{args:?}: {err}");
+            assert!(
+                out.stdout.is_empty(),
+                "{args:?} printed before failing:\n{}",
+                String::from_utf8_lossy(&out.stdout)
+            );
+        }
+    }
+    // With --skip-bad the same inputs are fitted without the bad row and file.
+    let out = precrash(&["fit-theta", c, k, "--json", "--skip-bad"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pooled"]["runs"], 201 + 3);
+    // A FIFO cannot be read twice: it is read once, held, checked and fitted.
+    let fifo = d.join("fifo.csv");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        for (text, code) in [
+            (format!("{}\n{row}\n{bad_row}\n", header()), 2),
+            (format!("{}\n{row}\n{row}\n", header()), 0),
+        ] {
+            let f = fifo.clone();
+            // Opening a FIFO for writing waits for the reader.
+            std::thread::spawn(move || std::fs::write(f, text));
+            let out = precrash(&["fit-theta", fifo.to_str().unwrap(), "--csv", "--quiet"]);
+            assert_eq!(out.status.code(), Some(code));
+            let lines = String::from_utf8_lossy(&out.stdout).lines().count();
+            assert_eq!(
+                lines,
+                if code == 0 { 3 } else { 0 },
+                "header and two rows, or nothing"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// An implausible but accepted value (`Case::warnings`) is a warning on
@@ -753,6 +881,6 @@ proptest! {
         prop_assert!(rel(a.theta.value, b.theta.value) < 1e-12);
         prop_assert!(rel(a.theta_b.unwrap().value, b.theta_b.unwrap().value) < 1e-12);
         prop_assert!(rel(a.restitution.unwrap().value, b.restitution.unwrap().value) < 1e-12);
-        prop_assert!(rel(a.theta.sigma.unwrap(), b.theta.sigma.unwrap()) < 1e-12);
+        prop_assert!(rel(a.theta.determined_sigma().unwrap(), b.theta.determined_sigma().unwrap()) < 1e-12);
     }
 }
