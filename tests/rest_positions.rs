@@ -257,3 +257,68 @@ fn forward_refuses_rest_with_runout() {
     ]);
     assert_bad(&out, &["--evidence", "twice"]);
 }
+
+/// Writes `cases/forward-rest.toml`'s truth with its post-impact velocities
+/// and rest poses (noise σ `noise`, seed `seed`) and reconstructs it
+/// without profiles: the JSON answer.
+fn round_trip(name: &str, noise: &str, seed: &str) -> serde_json::Value {
+    let out = tmp(&format!("round-trip-{name}"));
+    let o = run(&[
+        "forward",
+        "cases/forward-rest.toml",
+        "--write-case",
+        out.to_str().unwrap(),
+        "--noise",
+        noise,
+        "--sigma",
+        "0.05",
+        "--seed",
+        seed,
+        "--evidence",
+        "rest",
+        "--force",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&[
+        "reconstruct",
+        out.to_str().unwrap(),
+        "--no-profile",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// Round trip (issue 13): post-impact velocities and rest poses made from
+/// the truth (20 and 15 m/s) without noise give the truth back to 10⁻⁶ m/s
+/// with χ² ≈ 0; with noise (σ 0.05 m/s and rad/s on the velocities, the
+/// survey's and the model's σ on the rest poses, seed 1: the data of
+/// `cases/slow/evidence-rest.toml`) both 95 % intervals hold the truth.
+#[test]
+fn rest_and_velocities_round_trip_recovers_the_truth() {
+    let exact = round_trip("exact", "0", "0");
+    assert_eq!(exact["status"], "converged", "{exact}");
+    assert!(exact["chi2"].as_f64().unwrap() < 1e-8, "{}", exact["chi2"]);
+    for (v, truth) in exact["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([20.0, 15.0])
+    {
+        let s = v["speed"]["value"].as_f64().unwrap();
+        assert!((s - truth).abs() < 1e-6, "{s} vs {truth}");
+    }
+    let noisy = round_trip("noisy", "0.05", "1");
+    assert_eq!(noisy["status"], "converged", "{noisy}");
+    for (v, truth) in noisy["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([20.0, 15.0])
+    {
+        let ci = v["speed"]["ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
+        assert!(hi - lo < 0.6, "[{lo}, {hi}] wider than the data allow");
+    }
+}
