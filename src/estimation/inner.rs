@@ -17,7 +17,7 @@ use clarabel::solver::{
 };
 use nalgebra::{DMatrix, DVector};
 
-use super::problem::{InnerConstraint, Param};
+use super::params::{InnerConstraint, Param};
 
 /// Outcome of one inner solve.
 #[derive(Debug, Clone, PartialEq)]
@@ -558,7 +558,7 @@ pub fn solve(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimation::problem::ParamKind;
+    use crate::estimation::params::ParamKind;
 
     fn param(lower: f64, upper: f64) -> Param {
         Param {

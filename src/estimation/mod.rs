@@ -28,6 +28,7 @@ pub(crate) mod lm;
 pub(crate) mod model;
 pub(crate) mod montecarlo;
 pub(crate) mod outer;
+pub(crate) mod params;
 pub(crate) mod problem;
 pub(crate) mod profile;
 pub(crate) mod rest;

@@ -7,7 +7,7 @@
 
 use nalgebra::Vector3;
 
-use super::problem::{LineForm, State};
+use super::params::{LineForm, State};
 use crate::case::{ModelKind, RatioMode};
 use crate::physics::ntb_ratio::{self, NtbImpulse};
 use crate::physics::rigid3d::{self, impulse_sign};

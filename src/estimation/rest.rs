@@ -216,7 +216,7 @@ impl RestModel {
         let turn = self
             .rest
             .heading
-            .map_or(0.0, |m| super::problem::wrap(m.value - h));
+            .map_or(0.0, |m| super::params::wrap(m.value - h));
         [
             v * dx / d,
             v * dy / d,
