@@ -563,7 +563,12 @@ fn local(
     counters: &mut Counters,
 ) -> (Vec<f64>, f64) {
     let d = start.len();
-    let max_iters = settings.iterations_per_dim * d as u64;
+    let per_dim = if cost.problem.rest_models.iter().any(Option::is_some) {
+        settings.rest_iterations_per_dim
+    } else {
+        settings.iterations_per_dim
+    };
+    let max_iters = per_dim * d as u64;
     let mut simplex = vec![start.to_vec()];
     for j in 0..d {
         let mut v = start.to_vec();
@@ -832,13 +837,7 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         }
     }
 
-    // 3. Where both rest poses are measured, a start from physics first:
-    //    the straight-line run-out formula's post-impact velocities and
-    //    momentum (`momentum_start`).
-    let mut starts: Vec<Vec<f64>> = starts.iter().map(|s| centre(s)).collect();
-    if let Some(outer) = momentum_start(problem, &cost.to_outer(&nominal).0) {
-        starts.insert(0, cost.to_unit(&outer));
-    }
+    let starts: Vec<Vec<f64>> = starts.iter().map(|s| centre(s)).collect();
 
     let mut counters = Counters::default();
     let steps: Vec<f64> = (0..problem.outer.len())
@@ -935,60 +934,6 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         })
         .collect();
     found
-}
-
-/// The start from physics where both vehicles' rest poses are measured
-/// (`docs/trajectory.md`, "Rest positions in the fit"): the straight-line
-/// run-out formula gives each vehicle's post-impact CG velocity `v'ᵢ`
-/// ([`super::rest::RestModel::runout_start`], at the friction's prior), the
-/// conservation of momentum `m₁v₁ + m₂v₂ = m₁v'₁ + m₂v'₂` in plan view,
-/// with each `vᵢ` along its heading, the two speeds (a 2 × 2 linear
-/// system, singular only for parallel headings), and the impulse on vehicle 2
-/// is `m₂(v'₂ − v₂)`, horizontal. Returns the outer values of that state
-/// (`nominal` the outer values the rest is taken at); `None` where a rest
-/// pose is missing, the headings are parallel or the impulse vanishes.
-fn momentum_start(problem: &Problem, nominal: &[f64]) -> Option<Vec<f64>> {
-    let [Some(r1), Some(r2)] = &problem.rest_models else {
-        return None;
-    };
-    let mut s = problem.state(nominal, &[]);
-    let mu = s.road_friction;
-    if !(mu.is_finite() && mu > 0.0) {
-        return None;
-    }
-    let post = [(0, r1), (1, r2)].map(|(i, r)| {
-        let v = r.runout_start(&s.bodies[i], s.headings[i], mu);
-        nalgebra::Vector2::new(v[0], v[1])
-    });
-    let m = [s.bodies[0].mass, s.bodies[1].mass];
-    let e = s.headings.map(|h| nalgebra::Vector2::new(h.cos(), h.sin()));
-    let p = post[0] * m[0] + post[1] * m[1];
-    let a = nalgebra::Matrix2::from_columns(&[e[0] * m[0], e[1] * m[1]]);
-    if a.determinant().abs() <= 1e-6 * m[0] * m[1] {
-        return None;
-    }
-    let speeds = a.lu().solve(&p)?;
-    for i in 0..2 {
-        let b = problem.param(ParamKind::Speed(i));
-        s.speeds[i] = b.map_or(s.speeds[i], |b| speeds[i].clamp(b.lower, b.upper));
-    }
-    let received = (post[1] - e[1] * s.speeds[1]) * m[1];
-    if !(received.norm() > 0.0 && received.iter().all(|x| x.is_finite())) {
-        return None;
-    }
-    let ground = nalgebra::Vector3::new(received.x, received.y, 0.0);
-    let ntb = problem.frame(&s).to_ntb(&ground);
-    s.set_impulse(ntb);
-    // The state's impulse may be the one on vehicle 1 (`model::impulse_sign`).
-    if problem.impulse_on_vehicle2(&s).dot(&ntb) < 0.0 {
-        s.set_impulse(-ntb);
-    }
-    let (outer, _) = problem.values(&s);
-    outer
-        .iter()
-        .zip(&problem.outer)
-        .all(|(v, b)| v.is_finite() && *v >= b.lower && *v <= b.upper)
-        .then_some(outer)
 }
 
 /// Refines the outer parameters from `start` (outer values, SI), no global

@@ -10,6 +10,12 @@ pub struct Settings {
     pub starts: usize,
     /// Nelder–Mead iterations per outer dimension per run (default 600).
     pub iterations_per_dim: u64,
+    /// The same where rest poses are measured (default 60): every
+    /// evaluation there simulates the trajectories to rest (about 50 runs),
+    /// so a Nelder–Mead run of 600 iterations per dimension took minutes; a
+    /// search that reaches this limit still improving reports ITERATION
+    /// LIMIT (`docs/trajectory.md`, "The search with rest poses").
+    pub rest_iterations_per_dim: u64,
     /// Nelder–Mead refinement restarts from the best point (default 2; the
     /// product search polishes its Levenberg–Marquardt answer with one).
     pub restarts: usize,
@@ -29,6 +35,7 @@ impl Default for Settings {
             grid_points: [13, 9, 7],
             starts: 4,
             iterations_per_dim: 600,
+            rest_iterations_per_dim: 60,
             restarts: 2,
             lm_iterations: 50,
             reject_p_value: 1e-3,
