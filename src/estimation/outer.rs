@@ -1,9 +1,18 @@
 //! The outer search over unknown headings and the impulse direction, with the
 //! inner block solved exactly at every point (variable projection).
 //!
-//! 1. A deterministic grid over the outer box ranks the whole space;
-//! 2. argmin's Nelder–Mead starts from the best few *distinct* grid cells;
-//! 3. the best result is refined by Nelder–Mead restarts with smaller simplices.
+//! 1. A deterministic grid over the outer box ranks the whole space (where
+//!    rest poses are measured, on the straight-line stand-in of the
+//!    trajectories);
+//! 2. Levenberg–Marquardt on the projected residuals starts from the best
+//!    few *distinct* grid cells (where it does not settle, Nelder–Mead; with
+//!    rest poses, staged on the stand-in first and without Nelder–Mead,
+//!    `rest_local`);
+//! 3. the best result is polished by a short Nelder–Mead run, which says
+//!    whether the search converged (with rest poses only where the best run
+//!    did not settle, and then converged only where Levenberg–Marquardt from
+//!    the polished point settles; `docs/trajectory.md`, "The search with rest
+//!    poses").
 //!
 //! The search works in unit coordinates `u ∈ [0, 1]^d` mapped onto the bounds;
 //! a point outside the box is evaluated at its projection onto the box plus a
@@ -79,9 +88,10 @@ struct OuterCost<'a> {
     /// [`SCREEN_GN_STEPS`] steps. The local runs and the answer are exact.
     screening: Cell<bool>,
     /// The rest poses predicted by the straight-line stand-in instead of
-    /// the trajectories (always while `screening`; alone, the first stage of
-    /// each local run of a problem with rest poses, [`search_in`]). Its χ²
-    /// is not the problem's, so no answer is taken from it.
+    /// the trajectories, in the inner solves and the residuals: the first
+    /// stage of each local run of a problem with rest poses
+    /// (`rest_local`; the scan's `screening` uses the stand-in as well).
+    /// Its χ² is not the problem's, so no answer is taken from it.
     stand_in: Cell<bool>,
     /// Gauss–Newton of the inner block stops when a step moves no inner
     /// parameter by more than this, relative to `1 + |q|`: 10⁻¹³, and
@@ -520,6 +530,16 @@ impl OuterCost<'_> {
         sol
     }
 
+    /// The residuals at state `s`, the rest poses from the stand-in while
+    /// `stand_in` is set (so that the stand-in stage minimises one cost).
+    fn residuals(&self, s: &State) -> DVector<f64> {
+        if self.stand_in.get() {
+            self.problem.residuals_stand_in(s)
+        } else {
+            self.problem.residuals(s)
+        }
+    }
+
     fn inner_at(&self, u: &[f64]) -> InnerSolution {
         self.inner_for(&self.to_outer(u).0)
     }
@@ -666,7 +686,8 @@ impl<'a> OuterCost<'a> {
 pub enum Local {
     /// Levenberg–Marquardt on the projected residuals from each start, then
     /// one short Nelder–Mead polish of the best; Nelder–Mead where LM does
-    /// not settle (the product path).
+    /// not settle (the product path; with rest poses, see the module
+    /// documentation).
     LevenbergMarquardt,
     /// Nelder–Mead from each start and two restarts (the earlier search,
     /// kept as a slow test oracle).
@@ -853,45 +874,32 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
     let mut minima: Vec<(Vec<f64>, f64)> = Vec::new();
     let has_rest = problem.rest_models.iter().any(Option::is_some);
     for start in &starts {
-        // With rest poses, the local run first settles on the straight-line
-        // stand-in (no simulation), then goes on with the trajectories from
-        // there: the stand-in's optimum lies near the trajectories' one.
-        let staged;
-        let start = if has_rest && method == Local::LevenbergMarquardt {
-            cost.stand_in.set(true);
-            let near = levenberg_marquardt(&cost, start, settings.lm_iterations, &mut counters);
-            cost.stand_in.set(false);
-            cost.last.borrow_mut().take();
-            staged = near.unwrap_or_else(|| start.clone());
-            &staged
-        } else {
-            start
-        };
-        let lm = match method {
-            // With rest poses each evaluation simulates trajectories: a
-            // Levenberg–Marquardt run that does not settle ends at its last
-            // point, and only the best start is polished by Nelder–Mead
-            // below (a Nelder–Mead run from every start costs 10⁵ runs).
+        let (u, c, settled) = match method {
             Local::LevenbergMarquardt if has_rest => {
-                levenberg_marquardt_run(&cost, start, settings.lm_iterations, &mut counters)
+                rest_local(&cost, start, settings, &mut counters)
             }
             Local::LevenbergMarquardt => {
-                levenberg_marquardt(&cost, start, settings.lm_iterations, &mut counters)
-                    .map(|u| (u, true))
+                match levenberg_marquardt(&cost, start, settings.lm_iterations, &mut counters) {
+                    Some(u) => {
+                        let c = cost.chi2(&u);
+                        (u, c, true)
+                    }
+                    None => {
+                        let (u, c) = local(&cost, start, &steps, settings, &mut counters);
+                        (u, c, false)
+                    }
+                }
             }
-            Local::NelderMead => None,
-        };
-        let (u, c, settled) = match lm {
-            Some((u, settled)) => {
-                let c = cost.chi2(&u);
-                (u, c, settled)
-            }
-            None => {
+            Local::NelderMead => {
                 let (u, c) = local(&cost, start, &steps, settings, &mut counters);
                 (u, c, false)
             }
         };
-        minima.push((u.clone(), c));
+        // With rest poses an unsettled run ends where it stopped, not at a
+        // minimum: it is no alternative answer.
+        if settled || !has_rest {
+            minima.push((u.clone(), c));
+        }
         if best.as_ref().is_none_or(|(_, bc, _)| c < *bc) {
             best = Some((u, c, settled));
         }
@@ -910,6 +918,27 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         // smooth (`docs/trajectory.md`, "Integration"). One that did not
         // is polished as below.
         Local::LevenbergMarquardt if has_rest && settled => finish(&cost, u, true, counters),
+        // One that did not settle is polished, and converged only where a
+        // Levenberg–Marquardt run from the polished point settles: a tiny
+        // simplex that barely moves certifies nothing.
+        Local::LevenbergMarquardt if has_rest => {
+            let restarts = Settings {
+                restarts: 1,
+                ..settings.clone()
+            };
+            let tiny: Vec<f64> = small.iter().map(|s| 0.1 * s).collect();
+            let polished = polish(&cost, u, c, &tiny, &restarts, counters);
+            let mut counters = polished.counters;
+            let from = cost.to_unit(&polished.outer);
+            match levenberg_marquardt_run(&cost, &from, settings.lm_iterations, &mut counters) {
+                Some((v, true)) => finish(&cost, v, true, counters),
+                _ => Search {
+                    converged: false,
+                    counters,
+                    ..polished
+                },
+            }
+        }
         // One Nelder–Mead polish with a small simplex certifies the LM
         // answer (a kink of the cost, a constraint switching on, where LM's
         // local model is wrong) and says whether the search converged.
@@ -934,6 +963,31 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         })
         .collect();
     found
+}
+
+/// One local run where rest poses are measured (`docs/trajectory.md`, "The
+/// search with rest poses"): Levenberg–Marquardt on the straight-line
+/// stand-in (no trajectory simulated), then, from where it converged (else
+/// from `start`), on the trajectories. Returns the last point, its exact χ²
+/// and whether the second run converged; no Nelder–Mead run (one per start
+/// cost ~10⁵ simulations): an unsettled run ends where it stopped.
+fn rest_local(
+    cost: &OuterCost,
+    start: &[f64],
+    settings: &Settings,
+    counters: &mut Counters,
+) -> (Vec<f64>, f64, bool) {
+    cost.last.borrow_mut().take();
+    cost.stand_in.set(true);
+    let near = levenberg_marquardt(cost, start, settings.lm_iterations, counters);
+    cost.stand_in.set(false);
+    // A stand-in solution is no warm start for an exact one.
+    cost.last.borrow_mut().take();
+    let from = near.unwrap_or_else(|| start.to_vec());
+    let (u, settled) = levenberg_marquardt_run(cost, &from, settings.lm_iterations, counters)
+        .unwrap_or((from, false));
+    let c = cost.chi2(&u);
+    (u, c, settled)
 }
 
 /// Refines the outer parameters from `start` (outer values, SI), no global
@@ -1030,7 +1084,7 @@ impl<'a, 'b> Projected<'a, 'b> {
         if !sol.ok {
             return None;
         }
-        let r = p.residuals(&p.state(&outer, sol.q.as_slice()));
+        let r = self.cost.residuals(&p.state(&outer, sol.q.as_slice()));
         r.iter().all(|x| x.is_finite()).then_some((r, sol))
     }
 
@@ -1108,7 +1162,7 @@ impl Jacobian for Projected<'_, '_> {
             let step = if v[c] + h <= 1.0 { h } else { -h };
             v[c] += step;
             let (ov, _) = self.cost.to_outer(&v);
-            let rv = p.residuals(&p.state(&ov, sol.q.as_slice()));
+            let rv = self.cost.residuals(&p.state(&ov, sol.q.as_slice()));
             ju.set_column(c, &((rv - r) / step));
         }
         let free: Vec<usize> = (0..sol.q.len()).filter(|&j| !sol.active[j]).collect();
@@ -1117,7 +1171,7 @@ impl Jacobian for Projected<'_, '_> {
             let mut q = sol.q.clone();
             let hq = 1e-7 * (1.0 + q[j].abs());
             q[j] += hq;
-            let rq = p.residuals(&p.state(&outer, q.as_slice()));
+            let rq = self.cost.residuals(&p.state(&outer, q.as_slice()));
             jq.set_column(col, &((rq - r) / hq));
         }
         if free.is_empty() {
@@ -1150,7 +1204,7 @@ fn levenberg_marquardt(
 }
 
 /// [`levenberg_marquardt`]'s last point and whether it converged; `None`
-/// where it could not start.
+/// where it could not start or argmin's executor failed.
 fn levenberg_marquardt_run(
     cost: &OuterCost,
     u0: &[f64],

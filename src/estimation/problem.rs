@@ -361,6 +361,18 @@ pub struct NormalInput {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// Which rows [`Problem::predict_rows`] predicts, and how.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rows {
+    /// Every row, rest poses simulated.
+    All,
+    /// The rows affine in the inner block; the others at their measured
+    /// values (what [`Problem::inner_affine`] needs: no trajectory run).
+    Affine,
+    /// Every row, rest poses from the straight-line stand-in.
+    StandIn,
+}
+
 /// The prediction of rest axis `axis` from the simulated pose: x and y as
 /// they are, the heading on the branch (whole turns) nearest the measured
 /// value, `measured + wrap(ψ − measured)` (`docs/trajectory.md`, "Rest
@@ -1511,21 +1523,26 @@ impl Problem {
 
     /// The prediction of every used measurement at state `s`.
     pub fn predict(&self, s: &State) -> DVector<f64> {
-        self.predict_rows(s, true)
+        self.predict_rows(s, Rows::All)
     }
 
-    /// [`Self::predict`], with `nonlinear` false the rows that are not
-    /// affine in the inner block left at their measured values (what
-    /// [`Self::inner_affine`] needs: no trajectory is simulated for it).
-    /// A vehicle's rest pose is simulated once for its x, y and heading rows.
-    fn predict_rows(&self, s: &State, nonlinear: bool) -> DVector<f64> {
+    /// [`Self::residuals`] with the rest poses from the straight-line
+    /// stand-in ([`super::rest::RestModel::straight_line`]) instead of the
+    /// trajectories: what the outer search's stand-in stage minimises.
+    pub fn residuals_stand_in(&self, s: &State) -> DVector<f64> {
+        (self.predict_rows(s, Rows::StandIn) - self.measured()).component_div(&self.sigmas())
+    }
+
+    /// [`Self::predict`] with the rows chosen by `rows`. A vehicle's rest
+    /// pose is simulated once for its x, y and heading rows.
+    fn predict_rows(&self, s: &State, rows: Rows) -> DVector<f64> {
         let o = self.outcome(s);
         let closing = o.closing();
         let poses: [std::cell::OnceCell<[f64; 3]>; 2] = Default::default();
         DVector::from_iterator(
             self.measurements.len(),
             self.measurements.iter().map(|m| match m.observable {
-                o if !nonlinear && !self.is_affine(o) => m.value,
+                o if rows == Rows::Affine && !self.is_affine(o) => m.value,
                 Observable::Velocity {
                     vehicle,
                     frame: f,
@@ -1598,8 +1615,15 @@ impl Problem {
                 Observable::Rest { vehicle, axis } => {
                     let v = o.after[vehicle].motion.velocity;
                     let w = o.after[vehicle].rates[2].unwrap_or(f64::NAN);
-                    let pose = poses[vehicle]
-                        .get_or_init(|| self.rest_pose(s, vehicle, [v.x, v.y, w, s.road_friction]));
+                    let input = [v.x, v.y, w, s.road_friction];
+                    let pose =
+                        poses[vehicle].get_or_init(|| match (rows, &self.rest_models[vehicle]) {
+                            (Rows::StandIn, Some(r)) => {
+                                r.straight_line(&s.bodies[vehicle], s.headings[vehicle], input)
+                                    .0
+                            }
+                            _ => self.rest_pose(s, vehicle, input),
+                        });
                     rest_prediction(*pose, axis, m.value)
                 }
             }),
@@ -1664,12 +1688,12 @@ impl Problem {
     pub fn inner_affine(&self, outer: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
         let k = self.inner.len();
         let zero = vec![0.0; k];
-        let mut c = self.predict_rows(&self.state(outer, &zero), false);
+        let mut c = self.predict_rows(&self.state(outer, &zero), Rows::Affine);
         let mut a = DMatrix::zeros(self.measurements.len(), k);
         for j in 0..k {
             let mut e = zero.clone();
             e[j] = 1.0;
-            let col = self.predict_rows(&self.state(outer, &e), false) - &c;
+            let col = self.predict_rows(&self.state(outer, &e), Rows::Affine) - &c;
             a.set_column(j, &col);
         }
         for (r, m) in self.measurements.iter().enumerate() {

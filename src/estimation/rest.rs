@@ -178,10 +178,10 @@ impl RestModel {
         let p0 = self.start_position(body, h);
         let [vx, vy, w, mu] = input;
         let a2 = 2.0 * mu * crate::physics::runout::G;
-        // |v| has no gradient at 0: there the run-out is 0 and its
-        // gradient is taken at a speed of 1 mm/s along x.
+        // |v| has no gradient at 0: there the run-out is 0 and the
+        // direction of |v|'s subgradient is taken along x.
         let v = vx.hypot(vy);
-        let (ux, uy) = if v > 1e-3 {
+        let (ux, uy) = if v > 0.0 {
             (vx / v, vy / v)
         } else {
             (1.0, 0.0)

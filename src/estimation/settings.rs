@@ -10,14 +10,15 @@ pub struct Settings {
     pub starts: usize,
     /// Nelder–Mead iterations per outer dimension per run (default 600).
     pub iterations_per_dim: u64,
-    /// The same where rest poses are measured (default 60): every
+    /// The same where rest poses are measured (default 60), in the search's
+    /// polish and in the refits of profiles and Monte Carlo samples: every
     /// evaluation there simulates the trajectories to rest (about 50 runs),
-    /// so a Nelder–Mead run of 600 iterations per dimension took minutes; a
-    /// search that reaches this limit still improving reports ITERATION
-    /// LIMIT (`docs/trajectory.md`, "The search with rest poses").
+    /// so a Nelder–Mead run of 600 iterations per dimension took minutes
+    /// (`docs/trajectory.md`, "The search with rest poses").
     pub rest_iterations_per_dim: u64,
     /// Nelder–Mead refinement restarts from the best point (default 2; the
-    /// product search polishes its Levenberg–Marquardt answer with one).
+    /// product search polishes its Levenberg–Marquardt answer with one, and
+    /// with rest poses only an answer that did not settle).
     pub restarts: usize,
     /// Levenberg–Marquardt iterations per local run (default 50); a run that
     /// reaches it hands over to Nelder–Mead.
