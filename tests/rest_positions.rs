@@ -26,24 +26,34 @@ fn tmp(name: &str) -> std::path::PathBuf {
     dir.join(name)
 }
 
-/// The rest case written from `cases/forward-rest.toml`, exact data.
-fn written(name: &str) -> (std::path::PathBuf, case::Case) {
-    let out = tmp(&format!("written-{name}"));
-    let o = run(&[
+/// Writes the rest case of `cases/forward-rest.toml` to `out` with
+/// `--noise noise --sigma 0.05 --seed seed --evidence rest` and the extra
+/// arguments.
+fn write_rest_case(out: &Path, noise: &str, seed: &str, extra: &[&str]) {
+    let mut args = vec![
         "forward",
         "cases/forward-rest.toml",
         "--write-case",
         out.to_str().unwrap(),
         "--noise",
-        "0",
+        noise,
         "--sigma",
         "0.05",
+        "--seed",
+        seed,
         "--evidence",
         "rest",
-        "--evidence-only",
         "--force",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The rest case written from `cases/forward-rest.toml`, exact data.
+fn written(name: &str) -> (std::path::PathBuf, case::Case) {
+    let out = tmp(&format!("written-{name}"));
+    write_rest_case(&out, "0", "0", &["--evidence-only"]);
     let c = case::read(&out).unwrap();
     (out, c)
 }
@@ -263,22 +273,7 @@ fn forward_refuses_rest_with_runout() {
 /// without profiles: the JSON answer.
 fn round_trip(name: &str, noise: &str, seed: &str) -> serde_json::Value {
     let out = tmp(&format!("round-trip-{name}"));
-    let o = run(&[
-        "forward",
-        "cases/forward-rest.toml",
-        "--write-case",
-        out.to_str().unwrap(),
-        "--noise",
-        noise,
-        "--sigma",
-        "0.05",
-        "--seed",
-        seed,
-        "--evidence",
-        "rest",
-        "--force",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    write_rest_case(&out, noise, seed, &[]);
     let o = run(&[
         "reconstruct",
         out.to_str().unwrap(),
