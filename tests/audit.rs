@@ -3,7 +3,7 @@
 //! tuned on (speeds given, restitution fixed, recorder data only, run-outs),
 //! non-finite numbers never pass, and heading windows are angles.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! bound or inequality, not the data, decides a speed, the status says so,
 //! no ± is given, and the profile range is the answer.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

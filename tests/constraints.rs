@@ -2,7 +2,7 @@
 //! point, a restitution measurement, the friction cone between the vehicles,
 //! and the multi-start search that a deceptive case needs.
 
-mod common;
+use crate::common;
 
 use common::{Extra, Setup, synthetic, synthetic_with};
 use precrash::case::Restitution;

@@ -4,7 +4,7 @@
 // Vehicles 0 and 1 index parallel arrays (estimate, truth): clearer by index.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! shipped `cases/runs/`, the CSV reader (streaming, bad rows, round trip),
 //! the pooled statistics against a second computation, and determinism.
 
-mod common;
+use crate::common;
 
 use std::io::Cursor;
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //! recover the truth, noisy ones are covered by their intervals, and the
 //! statuses say when the data cannot give an answer.
 
-mod common;
+use crate::common;
 
 use common::{Setup, rel, synthetic};
 use precrash::estimation::{Settings, Status, reconstruct};

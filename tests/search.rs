@@ -3,7 +3,7 @@
 //! two restarts): the same optimum on Table 1 and on synthetic cases with an
 //! unknown heading (`docs/inverse.md`, "Outer search").
 
-mod common;
+use crate::common;
 
 use common::{Setup, synthetic};
 use precrash::estimation::Settings;

@@ -1,7 +1,7 @@
 //! Uncertainty a court can rely on: calibrated intervals (linear, Monte
 //! Carlo), profiles, identifiability, sensitivity, uncertain inputs and priors.
 
-mod common;
+use crate::common;
 
 use common::{Setup, synthetic};
 use precrash::case::{InputKey, Spread, UncertainInput};

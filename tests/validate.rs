@@ -4,7 +4,7 @@
 //! can give, a contact point off the line of action, a restitution that
 //! disagrees); what a fitted heading absorbs; exit codes and bad input.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
