@@ -426,7 +426,17 @@ fn a_car_stopped_by_a_barrier_with_speed_and_course_measured() {
         "",
     );
     let r = run(&text);
-    assert_eq!(r.status, Status::Converged, "{}", r.status_detail);
+    // The car stops (e = 0) and the noisy data push the answer onto
+    // restitution ≥ 0: the answer holds it with equality, so the speed is
+    // limited by that bound and its 95 % profile range is the answer, not a
+    // ± (docs/inverse.md, "Statuses"). The earlier CONVERGED came from the
+    // active flags of the last Gauss–Newton step's QP, not of the answer.
+    assert_eq!(r.status, Status::BoundLimited, "{}", r.status_detail);
+    assert!(
+        r.status_detail.contains("restitution ≥ 0"),
+        "{}",
+        r.status_detail
+    );
     assert!(r.chi2.is_finite() && r.residuals.iter().all(|x| x.normalized.is_finite()));
     holds(&r, 0, 15.0);
     assert!(

@@ -32,6 +32,26 @@ impl Affine {
     }
 }
 
+/// A pseudo-measurement row of a start: gradient `g` and value at zero `c`
+/// of its affine map, the value it is held at and its σ.
+pub type StartRow = (DVector<f64>, f64, f64, f64);
+
+/// Turn counts of a measured rest heading tried on either side of the
+/// nearest ([`InnerMaps::rest_start_candidates`]): a vehicle spinning at
+/// 10 rad/s turns about two whole turns before it stops.
+pub const REST_TURNS: i32 = 2;
+
+/// An inverted trajectory whose rest pose misses the survey by more than
+/// this cost (sum of squared scaled residuals) gives no start.
+const INVERTED_FIT: f64 = 1.0;
+
+/// Inverted trajectories already computed in one search, by vehicle, turn
+/// count and the bits of what they depend on (heading, μ, mass, yaw
+/// inertia, contact point): they do not depend on the impulse direction,
+/// so the cold starts at the outer points of one search share them.
+pub type Inversions =
+    RefCell<std::collections::HashMap<(usize, i32, [u64; 6]), Option<super::rest::InverseStart>>>;
+
 /// A value with its gradient over the inner block.
 type Valued = (f64, DVector<f64>);
 
@@ -296,7 +316,7 @@ impl InnerMaps {
     /// map (σ half the speed plus 1 m/s, and 1 rad/s plus half the yaw
     /// rate): it only places the start, the Gauss–Newton steps that follow
     /// fit the simulated rest poses themselves.
-    pub fn rest_start_rows(&self, q: &DVector<f64>) -> Vec<(DVector<f64>, f64, f64, f64)> {
+    pub fn rest_start_rows(&self, q: &DVector<f64>) -> Vec<StartRow> {
         let mut rows = Vec::new();
         for (i, r) in self.rest.iter().enumerate() {
             let Some(r) = r else { continue };
@@ -315,6 +335,96 @@ impl InnerMaps {
             }
         }
         rows
+    }
+
+    /// The cold starts of the inner block from each vehicle's trajectory
+    /// inverted on its own (`docs/trajectory.md`, "Starts from the inverted
+    /// trajectories"): for every turn count of the rest heading within
+    /// [`REST_TURNS`] of the nearest, the post-impact state whose simulated
+    /// rest pose meets the survey ([`super::rest::RestModel::inverse_start`]),
+    /// as three rows `J (v'_x, v'_y, ω'_z)(q) = J x*` with σ 1, `J` the
+    /// scaled Jacobian of the rest pose at that state `x*`: the rest rows
+    /// linearised there. One set of rows per combination of the two
+    /// vehicles' turn counts; empty where there are no rest poses or the
+    /// stand-in replaces the trajectories (its own inverse is the run-out
+    /// start of [`Self::rest_start_rows`]).
+    pub fn rest_start_candidates(
+        &self,
+        q: &DVector<f64>,
+        cache: &Inversions,
+    ) -> Vec<Vec<StartRow>> {
+        if self.rest.iter().all(Option::is_none) || self.rest.iter().flatten().any(|r| r.stand_in) {
+            return Vec::new();
+        }
+        let mu = self.friction.at(q);
+        let mut per_vehicle: Vec<Vec<Vec<StartRow>>> = Vec::new();
+        for (i, r) in self.rest.iter().enumerate() {
+            let Some(r) = r else { continue };
+            let m = &self.vehicles[i];
+            let maps = [&m.post[0], &m.post[1], &m.rates[2]];
+            if maps.iter().any(|a| !a.c.is_finite()) {
+                return Vec::new();
+            }
+            let turns = if r.model.rest.heading.is_some() {
+                -REST_TURNS..=REST_TURNS
+            } else {
+                0..=0
+            };
+            let mut options = Vec::new();
+            for k in turns {
+                let c = r.body.contact.unwrap_or_default();
+                let key = (
+                    i,
+                    k,
+                    [r.heading, mu, r.body.mass, r.body.inertia[2], c.x, c.y].map(f64::to_bits),
+                );
+                let found = *cache
+                    .borrow_mut()
+                    .entry(key)
+                    .or_insert_with(|| r.model.inverse_start(&r.body, r.heading, mu, k));
+                let Some(inv) = found else {
+                    continue;
+                };
+                if inv.cost > INVERTED_FIT {
+                    continue;
+                }
+                let rows: Vec<StartRow> = (0..3)
+                    .map(|a| {
+                        let row = inv.jacobian[a];
+                        let mut g = DVector::zeros(q.len());
+                        let mut c = 0.0;
+                        let mut value = 0.0;
+                        for j in 0..3 {
+                            g.axpy(row[j], &maps[j].g, 1.0);
+                            c += row[j] * maps[j].c;
+                            value += row[j] * inv.state[j];
+                        }
+                        (g, c, value, 1.0)
+                    })
+                    .collect();
+                if rows.iter().all(|r| r.1.is_finite() && r.2.is_finite()) {
+                    options.push(rows);
+                }
+            }
+            if options.is_empty() {
+                return Vec::new();
+            }
+            per_vehicle.push(options);
+        }
+        let mut combos: Vec<Vec<StartRow>> = vec![Vec::new()];
+        for options in per_vehicle {
+            combos = combos
+                .iter()
+                .flat_map(|c| {
+                    options.iter().map(move |o| {
+                        let mut c = c.clone();
+                        c.extend(o.iter().cloned());
+                        c
+                    })
+                })
+                .collect();
+        }
+        combos
     }
 
     /// Kinetic energy before minus after (J) and its gradient, the

@@ -249,6 +249,40 @@ pub(crate) fn feasible(
         && cone.is_none_or(|c| c.holds(q))
 }
 
+/// Which bounds and rows hold with equality at `q` (within 10⁻⁷ relative):
+/// the active set of a point that no QP returned as it stands (a
+/// Gauss–Newton step shortened by its line search ends between the QP's
+/// point and the last one, where the QP's own flags do not apply).
+pub(crate) fn activity(
+    q: &DVector<f64>,
+    bounds: &[Param],
+    constraints: &[InnerConstraint],
+) -> (Vec<bool>, Vec<bool>) {
+    let near = |gap: f64, scale: f64| gap <= 1e-9 * (1.0 + scale);
+    let active = q
+        .iter()
+        .zip(bounds)
+        .map(|(x, p)| {
+            (p.lower.is_finite() && near(x - p.lower, p.lower.abs()))
+                || (p.upper.is_finite() && near(p.upper - x, p.upper.abs()))
+        })
+        .collect();
+    let rows = constraints
+        .iter()
+        .map(|c| {
+            let v = c.g.dot(q);
+            let scale = c.h.abs()
+                + c.g
+                    .iter()
+                    .zip(q.iter())
+                    .map(|(g, x)| (g * x).abs())
+                    .sum::<f64>();
+            c.equality || near(c.h - v, scale)
+        })
+        .collect();
+    (active, rows)
+}
+
 /// Steps of the active-set method before clarabel is asked (each one KKT
 /// solve of at most a dozen unknowns). Where it cycles, does not settle
 /// within these steps, or the friction cone is active, clarabel's

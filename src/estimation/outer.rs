@@ -24,7 +24,7 @@ use argmin::core::{CostFunction, Error, Executor, Jacobian, Operator, State as _
 use argmin::solver::neldermead::NelderMead;
 use nalgebra::{DMatrix, DVector};
 
-use super::evidence::InnerMaps;
+use super::evidence::{InnerMaps, Inversions, StartRow};
 use super::inner::{self, InnerSolution};
 use super::lm::{Exit, LevenbergMarquardt, LmSettings};
 use super::problem::{ConstraintKind, InnerConstraint, ParamKind, Problem, State};
@@ -102,6 +102,9 @@ struct OuterCost<'a> {
     /// one local minimum a second solve at the same outer point can land in
     /// another; the answer keeps the best pair found (`finish`).
     best: RefCell<Option<(Vec<f64>, InnerSolution)>>,
+    /// The inverted trajectories of the cold starts, shared by the outer
+    /// points of this search.
+    inversions: Inversions,
 }
 
 /// The inner Gauss–Newton's step tolerance where rest poses are measured:
@@ -112,6 +115,10 @@ const REST_GN_MOVED: f64 = 1e-9;
 
 /// Gauss–Newton steps of the inner block while the global scan ranks the grid.
 const SCREEN_GN_STEPS: usize = 6;
+
+/// Cold starts of the inner block from inverted trajectories that are run
+/// to their minimum (the best by the start QP's χ²; `gauss_newton_from`).
+const REST_STARTS: usize = 3;
 
 impl OuterCost<'_> {
     /// Outer parameters for unit coordinates `u`: clamped into the box and,
@@ -322,36 +329,48 @@ impl OuterCost<'_> {
         };
         // Start: the affine rows plus a weak pull to the nominal point.
         let (q_nom, spread) = self.nominal(outer);
-        // Where rest poses are measured, the straight-line run-out formula
-        // places the start (`evidence::InnerMaps::rest_start_rows`).
-        let start_rows = maps.rest_start_rows(&q_nom);
-        let n = a.nrows();
-        let ns = start_rows.len();
-        let mut a_aug = DMatrix::zeros(n + ns + k, k);
-        a_aug.view_mut((0, 0), (n, k)).copy_from(a);
-        a_aug.view_mut((n + ns, 0), (k, k)).fill_with_identity();
-        let mut c_aug = DVector::zeros(n + ns + k);
-        c_aug.rows_mut(0, n).copy_from(c);
-        for (j, (g, c0, _, _)) in start_rows.iter().enumerate() {
-            a_aug.set_row(n + j, &g.transpose());
-            c_aug[n + j] = *c0;
-        }
-        let y_aug = DVector::from_iterator(
-            n + ns + k,
-            self.y
-                .iter()
-                .copied()
-                .chain(start_rows.iter().map(|r| r.2))
-                .chain(q_nom.iter().copied()),
-        );
-        let s_aug = DVector::from_iterator(
-            n + ns + k,
-            self.sigma
-                .iter()
-                .copied()
-                .chain(start_rows.iter().map(|r| r.3))
-                .chain(spread.iter().copied()),
-        );
+        // The cold start's QP with the pseudo-measurement rows `rows`.
+        let start_qp = |rows: &[StartRow]| -> InnerSolution {
+            let n = a.nrows();
+            let ns = rows.len();
+            let mut a_aug = DMatrix::zeros(n + ns + k, k);
+            a_aug.view_mut((0, 0), (n, k)).copy_from(a);
+            a_aug.view_mut((n + ns, 0), (k, k)).fill_with_identity();
+            let mut c_aug = DVector::zeros(n + ns + k);
+            c_aug.rows_mut(0, n).copy_from(c);
+            for (j, (g, c0, _, _)) in rows.iter().enumerate() {
+                a_aug.set_row(n + j, &g.transpose());
+                c_aug[n + j] = *c0;
+            }
+            let y_aug = DVector::from_iterator(
+                n + ns + k,
+                self.y
+                    .iter()
+                    .copied()
+                    .chain(rows.iter().map(|r| r.2))
+                    .chain(q_nom.iter().copied()),
+            );
+            let s_aug = DVector::from_iterator(
+                n + ns + k,
+                self.sigma
+                    .iter()
+                    .copied()
+                    .chain(rows.iter().map(|r| r.3))
+                    .chain(spread.iter().copied()),
+            );
+            let sol = inner::solve(
+                &a_aug,
+                &c_aug,
+                &y_aug,
+                &s_aug,
+                &p.inner,
+                constraints,
+                self.cone.as_ref(),
+                Some(&q_nom),
+            );
+            self.count(&sol);
+            sol
+        };
         let from_rest = start.is_some();
         let warm = start.or_else(|| {
             self.last.borrow().as_ref().and_then(|(o, q)| {
@@ -362,6 +381,37 @@ impl OuterCost<'_> {
                 near.then(|| q.clone())
             })
         });
+        // A cold start where rest poses are measured: each vehicle's
+        // trajectory inverted on its own, on every turn count of its rest
+        // heading (`InnerMaps::rest_start_candidates`); the combinations
+        // the collision fits best (the start QP's χ²) are each run to their
+        // minimum and the best kept (`docs/trajectory.md`, "Starts from the
+        // inverted trajectories").
+        if warm.is_none() {
+            let candidates = maps.rest_start_candidates(&q_nom, &self.inversions);
+            if !candidates.is_empty() {
+                let mut starts: Vec<InnerSolution> = candidates
+                    .iter()
+                    .map(|rows| start_qp(rows))
+                    .filter(|s| s.ok && s.chi2.is_finite())
+                    .collect();
+                starts.sort_by(|x, y| x.chi2.total_cmp(&y.chi2));
+                let mut best: Option<InnerSolution> = None;
+                for s in starts.into_iter().take(REST_STARTS) {
+                    let sol = self.gauss_newton_from(outer, a, c, constraints, energy, Some(s.q));
+                    if sol.ok
+                        && sol.chi2.is_finite()
+                        && best.as_ref().is_none_or(|b| sol.chi2 < b.chi2)
+                    {
+                        best = Some(sol);
+                    }
+                }
+                if let Some(best) = best {
+                    *self.last.borrow_mut() = Some((outer.to_vec(), best.q.clone()));
+                    return best;
+                }
+            }
+        }
         let warm_started = warm.is_some() && !from_rest;
         let mut sol = match warm {
             Some(q) => InnerSolution {
@@ -374,17 +424,9 @@ impl OuterCost<'_> {
                 failure: None,
             },
             None => {
-                let sol = inner::solve(
-                    &a_aug,
-                    &c_aug,
-                    &y_aug,
-                    &s_aug,
-                    &p.inner,
-                    constraints,
-                    self.cone.as_ref(),
-                    Some(&q_nom),
-                );
-                self.count(&sol);
+                // Where rest poses are measured, the straight-line run-out
+                // formula places the start (`InnerMaps::rest_start_rows`).
+                let sol = start_qp(&maps.rest_start_rows(&q_nom));
                 if !sol.ok {
                     return sol;
                 }
@@ -525,6 +567,8 @@ impl OuterCost<'_> {
             return sol;
         }
         if sol.ok && chi2.is_finite() {
+            // The flags of the point itself, not of the last step's QP.
+            (sol.active, sol.active_constraints) = inner::activity(&sol.q, &p.inner, constraints);
             *self.last.borrow_mut() = Some((outer.to_vec(), sol.q.clone()));
         }
         sol
@@ -652,6 +696,7 @@ impl<'a> OuterCost<'a> {
             cone: problem.inner_cone(),
             last: RefCell::new(None),
             best: RefCell::new(None),
+            inversions: Default::default(),
             evaluations: Cell::new(0),
             qp_solves: Cell::new(0),
             screening: Cell::new(false),
@@ -715,7 +760,18 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
         return found;
     }
     let angular = problem.angular();
-    let other = search_in(&angular, settings, method);
+    // With rest poses every evaluation simulates trajectories and the
+    // Cartesian inner block was started on every turn count: the angular
+    // form is refined from the Cartesian answer's direction, not searched
+    // over the whole sphere (`docs/trajectory.md`, "Starts from the
+    // inverted trajectories").
+    let other = if problem.rest_models.iter().any(Option::is_some) && found.inner.ok {
+        let state = problem.state(&found.outer, found.inner.q.as_slice());
+        let (from, _) = angular.values(&state);
+        refine_in(&angular, settings, &from)
+    } else {
+        search_in(&angular, settings, method)
+    };
     better(problem, &angular, found, other)
 }
 

@@ -578,10 +578,15 @@ impl Problem {
         // with the direction outer, where the global grid covers its
         // branches; in the inner block Gauss–Newton would find only the
         // local minimum nearest its start.
+        // Rest poses are the exception: their inner block is started from
+        // each vehicle's inverted trajectory on every turn count
+        // (`docs/trajectory.md`, "Starts from the inverted trajectories"),
+        // which covers their branches, so the impulse stays Cartesian and
+        // with the headings known nothing is left outer.
         let scene = problem
             .measurements
             .iter()
-            .any(|m| !m.observable.is_affine());
+            .any(|m| !m.observable.is_affine() && !matches!(m.observable, Observable::Rest { .. }));
         Ok(if scene { problem.angular() } else { problem })
     }
 

@@ -205,6 +205,12 @@ impl RestModel {
     /// less the heading at impact taken within half a turn (or 0 where the
     /// heading at rest is not measured). Returns `[v'_x, v'_y, ω'_z]`.
     pub fn runout_start(&self, body: &RigidBody, h: f64, mu: f64) -> [f64; 3] {
+        self.runout_start_turns(body, h, mu, 0)
+    }
+
+    /// [`Self::runout_start`] with the rest heading `turns` whole turns
+    /// further (counter-clockwise positive).
+    pub fn runout_start_turns(&self, body: &RigidBody, h: f64, mu: f64, turns: i32) -> [f64; 3] {
         let p0 = self.start_position(body, h);
         let (dx, dy) = (self.rest.x.value - p0[0], self.rest.y.value - p0[1]);
         let d = dx.hypot(dy);
@@ -213,10 +219,9 @@ impl RestModel {
         }
         let a = mu * crate::physics::runout::G;
         let v = (2.0 * a * d).sqrt();
-        let turn = self
-            .rest
-            .heading
-            .map_or(0.0, |m| super::params::wrap(m.value - h));
+        let turn = self.rest.heading.map_or(0.0, |m| {
+            super::params::wrap(m.value - h) + std::f64::consts::TAU * f64::from(turns)
+        });
         [
             v * dx / d,
             v * dy / d,
@@ -225,6 +230,168 @@ impl RestModel {
         ]
     }
 }
+
+impl RestModel {
+    /// The rest pose and its exact Jacobian over the post-impact state
+    /// `(v'_x, v'_y, ω'_z)` alone, μ held: three `Dual64` runs.
+    fn pose_and_state_jacobian(
+        &self,
+        body: &RigidBody,
+        p0: [f64; 2],
+        h: f64,
+        state: [f64; 3],
+        mu: f64,
+    ) -> Option<([f64; 3], [[f64; 3]; 3])> {
+        let mut pose = [0.0; 3];
+        // Column k of the Jacobian from the run seeded along input k.
+        let mut cols = [[0.0; 3]; 3];
+        for (k, col) in cols.iter_mut().enumerate() {
+            let d: [Dual64; 3] =
+                std::array::from_fn(|j| Dual64::new(state[j], if j == k { 1.0 } else { 0.0 }));
+            let t = self.simulate(body, p0, h, d, Dual64::from(mu)).ok()?;
+            pose = [t.rest.x.re, t.rest.y.re, t.rest.heading.re];
+            *col = [t.rest.x.eps, t.rest.y.eps, t.rest.heading.eps];
+        }
+        let jac: [[f64; 3]; 3] = std::array::from_fn(|a| std::array::from_fn(|k| cols[k][a]));
+        pose.iter()
+            .chain(jac.iter().flatten())
+            .all(|v| v.is_finite())
+            .then_some((pose, jac))
+    }
+
+    /// The post-impact state `[v'_x, v'_y, ω'_z]` whose simulated trajectory
+    /// ends nearest the measured rest pose at friction `mu`: this vehicle's
+    /// trajectory inverted on its own, before the collision couples the two
+    /// (`docs/trajectory.md`, "Starts from the inverted trajectories").
+    ///
+    /// Levenberg–Marquardt on the residuals of x, y and the heading (each
+    /// over its σ, survey and model error in quadrature), the heading target
+    /// `turns` whole turns beyond that of [`Self::runout_start`] (within half
+    /// a turn of the heading at impact), from the run-out start on the same
+    /// turn count, with the exact 3 × 3 Jacobian of three dual runs. Without
+    /// a measured heading a weak row holds the yaw rate near the run-out
+    /// start's. Returns the best point found, its cost (sum of squared
+    /// scaled residuals) and the scaled Jacobian there (rows x, y, heading
+    /// over their σ; columns `v'_x, v'_y, ω'_z`), or `None` where not even
+    /// the start can be simulated.
+    pub fn inverse_start(
+        &self,
+        body: &RigidBody,
+        h: f64,
+        mu: f64,
+        turns: i32,
+    ) -> Option<InverseStart> {
+        let p0 = self.start_position(body, h);
+        let start = self.runout_start_turns(body, h, mu, turns);
+        let r = &self.rest;
+        let sp = r.x.sigma.hypot(r.model_sigma_position);
+        let sq = r.y.sigma.hypot(r.model_sigma_position);
+        let (target_h, sh) = match r.heading {
+            Some(m) => (
+                h + super::params::wrap(m.value - h) + std::f64::consts::TAU * f64::from(turns),
+                m.sigma.hypot(r.model_sigma_heading),
+            ),
+            None => (f64::NAN, f64::NAN),
+        };
+        // Without a heading: the yaw rate held within 1 rad/s of the start's.
+        let weak = 1.0;
+        let residuals = |pose: [f64; 3], s: [f64; 3]| -> [f64; 3] {
+            [
+                (pose[0] - r.x.value) / sp,
+                (pose[1] - r.y.value) / sq,
+                if r.heading.is_some() {
+                    (pose[2] - target_h) / sh
+                } else {
+                    (s[2] - start[2]) / weak
+                },
+            ]
+        };
+        let cost = |e: [f64; 3]| e.iter().map(|v| v * v).sum::<f64>();
+        let jacobian = |jac: [[f64; 3]; 3]| -> [[f64; 3]; 3] {
+            let mut j = [
+                jac[0].map(|v| v / sp),
+                jac[1].map(|v| v / sq),
+                [0.0, 0.0, 1.0 / weak],
+            ];
+            if r.heading.is_some() {
+                j[2] = jac[2].map(|v| v / sh);
+            }
+            j
+        };
+        let (pose, jac) = self.pose_and_state_jacobian(body, p0, h, start, mu)?;
+        let mut x = start;
+        let mut e = residuals(pose, x);
+        let mut c = cost(e);
+        let mut j = jacobian(jac);
+        let mut lambda = 1e-3;
+        for _ in 0..INVERSE_ITERATIONS {
+            if c <= INVERSE_COST {
+                break;
+            }
+            // (JᵀJ + λ diag JᵀJ) δ = −Jᵀe.
+            let jm = nalgebra::Matrix3::from_fn(|a, b| j[a][b]);
+            let jtj = jm.transpose() * jm;
+            let g = jm.transpose() * nalgebra::Vector3::from(e);
+            let mut taken = false;
+            for _ in 0..12 {
+                let mut m = jtj;
+                for d in 0..3 {
+                    m[(d, d)] += lambda * jtj[(d, d)].max(1e-12);
+                }
+                let Some(step) = m.lu().solve(&(-g)) else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let trial = [x[0] + step[0], x[1] + step[1], x[2] + step[2]];
+                if let Some((pose, jac)) = self.pose_and_state_jacobian(body, p0, h, trial, mu) {
+                    let e2 = residuals(pose, trial);
+                    let c2 = cost(e2);
+                    if c2 < c {
+                        let moved = (0..3)
+                            .map(|d| step[d].abs() / (1.0 + trial[d].abs()))
+                            .fold(0.0, f64::max);
+                        x = trial;
+                        e = e2;
+                        c = c2;
+                        j = jacobian(jac);
+                        lambda = (lambda / 3.0).max(1e-9);
+                        taken = moved > 1e-10;
+                        break;
+                    }
+                }
+                lambda *= 4.0;
+            }
+            if !taken {
+                break;
+            }
+        }
+        Some(InverseStart {
+            state: x,
+            cost: c,
+            jacobian: j,
+            turns,
+        })
+    }
+}
+
+/// [`RestModel::inverse_start`]'s answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InverseStart {
+    /// Post-impact `[v'_x, v'_y, ω'_z]` (m/s, m/s, rad/s; ground frame).
+    pub state: [f64; 3],
+    /// Sum of the squared scaled residuals of the rest pose there.
+    pub cost: f64,
+    /// The scaled Jacobian of the rest pose over the state there.
+    pub jacobian: [[f64; 3]; 3],
+    /// The turn count it was fitted on.
+    pub turns: i32,
+}
+
+/// Levenberg–Marquardt iterations of [`RestModel::inverse_start`].
+const INVERSE_ITERATIONS: usize = 30;
+/// [`RestModel::inverse_start`] stops below this cost (a thousandth of a σ
+/// per row): it places a start, the fit does the rest.
+const INVERSE_COST: f64 = 1e-6;
 
 /// A trajectory model for forward use (no measurement: the rest in it is a
 /// placeholder that only [`RestModel::runout_start`] reads).
