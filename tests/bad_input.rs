@@ -1635,3 +1635,199 @@ fn an_integer_beyond_64_bits() {
         ],
     );
 }
+
+// ---- [scene] grade and friction zones ----
+
+/// The seed text with a `[scene]` table holding `keys` (the seed has none).
+fn with_scene(keys: &str) -> String {
+    format!("{SEED}\n[scene]\n{keys}\n")
+}
+
+const SQUARE: &str = "polygon = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]";
+
+#[test]
+fn bad_grades_name_the_key_and_the_form() {
+    for (keys, key, expected) in [
+        (
+            "grade = 0.05",
+            "scene.grade",
+            &[
+                "expected { x = G_X, y = G_Y }",
+                "rise over run",
+                "a single number has no direction",
+                "found 0.05",
+            ][..],
+        ),
+        (
+            "grade = \"5 %\"",
+            "scene.grade",
+            &[
+                "expected { x = G_X, y = G_Y }",
+                "a percentage",
+                "is not a form of this key",
+            ],
+        ),
+        (
+            "grade = { percent = 5.0, direction = 90.0 }",
+            "scene.grade.direction",
+            &["unknown key", "[\"x\", \"y\"]"],
+        ),
+        (
+            "grade = { x = 0.03 }",
+            "scene.grade.y",
+            &["missing", "rise over run along Y"],
+        ),
+        (
+            "grade = { x = nan, y = 0.0 }",
+            "scene.grade.x",
+            &["expected a grade", "found NaN"],
+        ),
+        (
+            "grade = { x = \"3 %\", y = 0.0 }",
+            "scene.grade.x",
+            &["expected a grade", "the string \"3 %\""],
+        ),
+        (
+            "grade = { x = 1.5, y = 0.0 }",
+            "scene.grade.x",
+            &["within (-1, 1)", "found 1.5"],
+        ),
+        (
+            "grade = { x = 0.7, y = 0.8 }",
+            "scene.grade",
+            &["the magnitude of a grade within [0, 1]", "found 1.063"],
+        ),
+        (
+            "zone_blend = -1.0",
+            "scene.zone_blend",
+            &["a zone blend width within [0, 100] m", "found -1"],
+        ),
+    ] {
+        rejected("scene-grade", &with_scene(keys), key, expected);
+    }
+}
+
+#[test]
+fn bad_friction_zones_name_the_key_and_the_expectation() {
+    let zone = |body: &str| with_scene(&format!("[[scene.zones]]\n{body}"));
+    for (body, key, expected) in [
+        (
+            "polygon = [[0.0, 0.0], [1.0, 0.0]]\nfriction = 0.4".to_string(),
+            "scene.zones[0].polygon",
+            &["at least three", "found 2 vertex(es)"][..],
+        ),
+        (
+            "polygon = [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]\nfriction = 0.4".into(),
+            "scene.zones[0].polygon",
+            &["non-zero area", "found an area of 0 m²"],
+        ),
+        (
+            // A bow tie (area 6 m², not 0): edges 0 and 2 cross at (0.8, 0.8).
+            "polygon = [[0.0, 0.0], [4.0, 4.0], [4.0, 0.0], [0.0, 1.0]]\nfriction = 0.4".into(),
+            "scene.zones[0].polygon",
+            &["a simple polygon", "edges 0", "and 2", "crossing"],
+        ),
+        (
+            "polygon = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]\nfriction = 0.4".into(),
+            "scene.zones[0].polygon",
+            &["a simple polygon", "meeting or crossing"],
+        ),
+        (
+            "polygon = [[0.0, 0.0], [nan, 0.0], [1.0, 1.0]]\nfriction = 0.4".into(),
+            "scene.zones[0].polygon[1][0]",
+            &["a finite number (m)", "found NaN"],
+        ),
+        (
+            "polygon = [[0.0, 0.0], [1.0, 0.0, 3.0], [1.0, 1.0]]\nfriction = 0.4".into(),
+            "scene.zones[0].polygon[1]",
+            &["a vertex [x, y] in m", "found 3 component(s)"],
+        ),
+        (
+            "polygon = [0.0, 1.0, 2.0]\nfriction = 0.4".into(),
+            "scene.zones[0].polygon[0]",
+            &["a vertex [x, y] in m", "found 0"],
+        ),
+        (
+            "friction = 0.4".into(),
+            "scene.zones[0].polygon",
+            &["missing", "the zone's vertices in order"],
+        ),
+        (
+            SQUARE.into(),
+            "scene.zones[0].friction",
+            &["missing", "friction coefficient μ, a number"],
+        ),
+        (
+            format!("{SQUARE}\nfriction = 0.0"),
+            "scene.zones[0].friction",
+            &["(> 0)", "found 0"],
+        ),
+        (
+            format!("{SQUARE}\nfriction = -0.3"),
+            "scene.zones[0].friction",
+            &["(> 0)", "found -0.3"],
+        ),
+        (
+            format!("{SQUARE}\nfriction = inf"),
+            "scene.zones[0].friction",
+            &["friction coefficient μ, a number (> 0)", "found inf"],
+        ),
+        (
+            format!("{SQUARE}\nfriction = 7.0"),
+            "scene.zones[0].friction",
+            &["within (0, 5]", "found 7"],
+        ),
+        (
+            format!("{SQUARE}\nfriction = {{ value = 0.4, sigma = 0.05 }}"),
+            "scene.zones[0].friction",
+            &["a known friction coefficient", "not fitted yet"],
+        ),
+    ] {
+        rejected("scene-zone", &zone(&body), key, expected);
+    }
+    // The second zone is named by its index.
+    let text = with_scene(&format!(
+        "[[scene.zones]]\n{SQUARE}\nfriction = 0.4\n\n[[scene.zones]]\n{SQUARE}\nfriction = 0.0"
+    ));
+    rejected("scene-zone-1", &text, "scene.zones[1].friction", &["(> 0)"]);
+}
+
+#[test]
+fn an_unknown_zone_key_is_refused_naming_it() {
+    let text = with_scene(&format!(
+        "[[scene.zones]]\n{SQUARE}\nfriction = 0.4\nblend = 1.0"
+    ));
+    rejected(
+        "scene-zone-key",
+        &text,
+        "scene.zones[0].blend",
+        &["unknown key", "polygon", "friction"],
+    );
+}
+
+#[test]
+fn grade_and_zones_without_rest_poses_warn_as_unused() {
+    // The seed case has no [vehicles.rest]: the keys are valid but unused.
+    let text = with_scene(&format!(
+        "grade = {{ x = 0.35, y = 0.0 }}\nzone_blend = 0.5\n\n[[scene.zones]]\n{SQUARE}\nfriction = 0.4"
+    ));
+    let stderr = accepted("scene-unused", &text);
+    for n in [
+        "`scene.grade.x`",
+        "0.35 is outside the usual -0.3–0.3",
+        "`scene.grade`",
+        "`scene.zones`",
+        "given without any [vehicles.rest]",
+        "not used",
+    ] {
+        assert!(
+            stderr.contains(n),
+            "stderr does not contain {n:?}:\n{stderr}"
+        );
+    }
+    let stderr = accepted("scene-blend-unused", &with_scene("zone_blend = 0.5"));
+    assert!(
+        stderr.contains("`scene.zone_blend`") && stderr.contains("given without [[scene.zones]]"),
+        "{stderr}"
+    );
+}

@@ -30,6 +30,7 @@ mod report;
 mod report_browser;
 mod rest_positions;
 mod rigid3d;
+mod scene_road;
 mod search;
 mod seed_table1;
 mod shipped_cases;

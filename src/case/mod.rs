@@ -330,13 +330,36 @@ pub const REST_MODEL_SIGMA_POSITION: f64 = 0.5;
 /// Default model-error σ of a rest heading (degrees).
 pub const REST_MODEL_SIGMA_HEADING_DEG: f64 = 5.0;
 
-/// `[scene]`: the point of impact and the tyre–road friction.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// `[scene]`: the point of impact, the tyre–road friction, the grade and the
+/// friction zones (`docs/case-format.md`, "Trajectory to rest").
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Scene {
-    /// The point of impact O (m, ground frame), where given.
+    /// The point of impact O (m, ground frame, horizontal survey
+    /// coordinates), where given.
     pub point_of_impact: Option<[f64; 2]>,
     /// Tyre–road friction μ (σ 0 where exact), where given.
     pub friction: Option<Measured>,
+    /// The road's constant grade `[G_X, G_Y]`, rise over run along the
+    /// ground axes, where given.
+    pub grade: Option<[f64; 2]>,
+    /// `[[scene.zones]]`: polygons with their own, known μ, in file order
+    /// (where they overlap the later one holds).
+    pub zones: Vec<Zone>,
+    /// The width (m) over which the zones' edges are blended, where given
+    /// (else the physics' default, 1 m).
+    pub zone_blend: Option<f64>,
+}
+
+/// `[[scene.zones]]`: a simple polygon of the road (vertices in order, m,
+/// horizontal survey coordinates) with its own friction coefficient, a
+/// known number (not fitted).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Zone {
+    /// The vertices `[x, y]` (m), at least three, a simple polygon of
+    /// non-zero area.
+    pub polygon: Vec<[f64; 2]>,
+    /// The zone's tyre–road friction coefficient.
+    pub friction: f64,
 }
 
 /// `contact = { min = [x, y, z], max = [x, y, z] }`: a box in the body frame

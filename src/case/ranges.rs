@@ -151,6 +151,13 @@ pub(crate) const ROAD_FRICTION: Range =
 pub(crate) const BRAKED: Range = Range::above("a braked share", "", 0.0, 1.0);
 /// Grade, rise over run.
 pub(crate) const GRADE: Range = Range::open("a grade", "", -1.0, 1.0).usual(-0.3, 0.3);
+/// Magnitude of a road's grade `|G| = tan α` (`[scene] grade`): roads
+/// rarely exceed 30 %; a vertical wall (|G| → ∞) is no road.
+pub(crate) const GRADE_MAGNITUDE: Range =
+    Range::closed("the magnitude of a grade", "", 0.0, 1.0).usual(0.0, 0.3);
+/// Width of the band over which a friction zone's edge is blended.
+pub(crate) const ZONE_BLEND: Range =
+    Range::closed("a zone blend width", "m", 0.0, 100.0).usual(0.0, 5.0);
 /// Coefficient of restitution.
 pub(crate) const RESTITUTION: Range = Range::closed("a restitution", "", 0.0, 1.0);
 /// Brach's impulse ratio as a fraction of critical, μ/μ₀ (planar).

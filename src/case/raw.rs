@@ -53,6 +53,28 @@ pub struct RawScene {
     /// Tyre–road friction coefficient μ: a number or `{ value, sigma }`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub friction: Option<Value>,
+    /// The road's grade, `{ x = G_X, y = G_Y }`: rise over run along the
+    /// ground axes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grade: Option<Value>,
+    /// m (≥ 0): the width over which the zones' edges are blended.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zone_blend: Option<Value>,
+    /// `[[scene.zones]]`: friction zones.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zones: Option<Vec<RawZone>>,
+}
+
+/// `[[scene.zones]]`: a polygon of the road with its own friction.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawZone {
+    /// `[[x, y], ...]`, m, ground frame: the vertices in order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Value>,
+    /// The zone's friction coefficient: a number (known).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<Value>,
 }
 
 /// `[vehicles.rest]`: the surveyed rest position.
@@ -325,6 +347,7 @@ pub fn keys_at(path: &[&str]) -> Option<&'static [&'static str]> {
         ["vehicles", "edr"] => fields::<RawEdr>(),
         ["vehicles", "rest"] => fields::<RawRest>(),
         ["scene"] => fields::<RawScene>(),
+        ["scene", "zones"] => fields::<RawZone>(),
         _ => return None,
     })
 }
@@ -360,6 +383,8 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["vehicles", "edr", "position"] => NUMBERS,
         ["vehicles", "rest", "position"] => NUMBERS,
         ["scene", "point_of_impact"] => NUMBERS,
+        ["scene", "zones"] if element => return Some("a [[scene.zones]] table"),
+        ["scene", "zones"] => "an array of [[scene.zones]] tables",
         _ => return None,
     };
     // The elements of an array of numbers may be strings with units: they

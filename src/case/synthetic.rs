@@ -214,10 +214,26 @@ fn write_chassis(raw: &mut RawVehicle, c: &super::Chassis) {
 
 /// `[scene]` as read, where given.
 fn write_scene(s: &super::Scene) -> Option<super::raw::RawScene> {
-    if s.point_of_impact.is_none() && s.friction.is_none() {
+    if *s == super::Scene::default() {
         return None;
     }
     Some(super::raw::RawScene {
+        grade: s.grade.map(|[x, y]| table(&[("x", x), ("y", y)])),
+        zone_blend: s.zone_blend.map(Value::Float),
+        zones: (!s.zones.is_empty()).then(|| {
+            s.zones
+                .iter()
+                .map(|z| super::raw::RawZone {
+                    polygon: Some(Value::Array(
+                        z.polygon
+                            .iter()
+                            .map(|p| Value::Array(vec![Value::Float(p[0]), Value::Float(p[1])]))
+                            .collect(),
+                    )),
+                    friction: Some(Value::Float(z.friction)),
+                })
+                .collect()
+        }),
         point_of_impact: s
             .point_of_impact
             .map(|p| p.iter().map(|x| Value::Float(*x)).collect()),
@@ -419,8 +435,9 @@ pub const REST_SURVEY_SIGMA_HEADING_DEG: f64 = 1.0;
 /// whose forward `case` has the trajectory keys, from the trajectory to
 /// rest simulated from the true post-impact state of `collision`
 /// (`docs/trajectory.md`): CG at separation `O − R(h) r`, the post-impact
-/// CG velocity and yaw rate, the wheels' states and `[scene] friction`'s
-/// value. The survey σ written is [`REST_SURVEY_SIGMA`] and
+/// CG velocity and yaw rate, the wheels' states, `[scene] friction`'s
+/// value and the scene's grade and zones (the fit's surface,
+/// `estimation::Road`; rest positions in survey coordinates). The survey σ written is [`REST_SURVEY_SIGMA`] and
 /// [`REST_SURVEY_SIGMA_HEADING_DEG`]; with noise, each value is drawn with
 /// the σ the fit will use (survey and default model error in quadrature),
 /// and the friction prior's value with its σ. Errors name what the forward
@@ -464,7 +481,8 @@ pub fn add_rest(
                 "--evidence rest needs vehicles[{i}].contact in the forward case (the post-impact yaw rate)"
             ));
         };
-        let model = rest_model(chassis, poi);
+        let mut model = rest_model(chassis, poi);
+        model.road = crate::estimation::Road::of(&case.scene);
         let h = collision.before[i].heading;
         let m = &after[i];
         let pose = model.pose(body, h, [m.velocity.x, m.velocity.y, w.z, mu.value]);

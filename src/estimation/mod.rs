@@ -45,7 +45,7 @@ pub use outer::Counters;
 pub use problem::ParamKind;
 use problem::Problem;
 pub use profile::{Profile, Target};
-pub use rest::{RestModel, rest_model};
+pub use rest::{RestModel, Road, rest_model};
 pub use result::{LineOfActionEstimate, Reconstruction, Status};
 pub use sensitivity::{SensitivityRow, SensitivityTable};
 pub use settings::Settings;

@@ -964,6 +964,7 @@ impl Problem {
                             .scene
                             .point_of_impact
                             .expect("validated with [vehicles.rest]"),
+                        road: super::rest::Road::of(&case.scene),
                     });
                 }
             }

@@ -13,7 +13,7 @@
 
 use num_dual::Dual64;
 
-use crate::case::{Chassis, Rest};
+use crate::case::{Chassis, Rest, Scene, Zone};
 use crate::physics::trajectory::{
     Options, PlanarState, Scalar, Surface, Trajectory, TrajectoryError, TrajectoryVehicle,
     WheelSchedule, simulate,
@@ -52,8 +52,90 @@ pub struct RestModel {
     pub chassis: Chassis,
     /// The measurement (for the start values).
     pub rest: Rest,
-    /// The point of impact O (m, ground frame).
+    /// The point of impact O (m, ground frame, survey coordinates).
     pub point_of_impact: [f64; 2],
+    /// The road besides its μ: grade and friction zones.
+    pub road: Road,
+}
+
+/// The road of `[scene]` besides its fitted μ (`docs/trajectory.md`,
+/// "Road"): the grade, the friction zones (known μ) and their blend
+/// width. Scene coordinates (point of impact, rest positions, zone
+/// vertices) are horizontal survey coordinates; the trajectories run in the
+/// road plane, reached by the unfolding [`Road::to_plane`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Road {
+    /// `[G_X, G_Y]`, rise over run along the ground axes.
+    pub grade: [f64; 2],
+    /// The zones, in the order they are laid over the road.
+    pub zones: Vec<Zone>,
+    /// The zones' blend width (m), where not the physics' default.
+    pub zone_blend: Option<f64>,
+}
+
+impl Road {
+    /// The road of a case's `[scene]`.
+    pub fn of(scene: &Scene) -> Self {
+        Self {
+            grade: scene.grade.unwrap_or_default(),
+            zones: scene.zones.clone(),
+            zone_blend: scene.zone_blend,
+        }
+    }
+
+    /// The unit vector up the fall line `Ĝ = G/|G|` and the stretch
+    /// `k = √(1 + |G|²) = 1/cos α` of a horizontal distance along it, or
+    /// `None` on the level.
+    fn fall_line(&self) -> Option<([f64; 2], f64)> {
+        let [gx, gy] = self.grade;
+        let g = gx.hypot(gy);
+        (g > 0.0).then(|| ([gx / g, gy / g], g.hypot(1.0)))
+    }
+
+    /// Horizontal survey coordinates → road-plane coordinates (m): the
+    /// plane `z = G · p` unfolded about the survey's origin,
+    /// `q = p + (k − 1)(p · Ĝ) Ĝ`. A horizontal step `s` along the fall line
+    /// is `k s` along the plane (the point rises by `|G| s`, and
+    /// `√(s² + |G|² s²) = k s`); across it, along the contour line, the
+    /// plane is level and nothing changes. The map is linear, so distances
+    /// and the point of impact's offsets in the plane do not depend on the
+    /// origin chosen.
+    pub fn to_plane(&self, p: [f64; 2]) -> [f64; 2] {
+        match self.fall_line() {
+            None => p,
+            Some((u, k)) => {
+                let s = (k - 1.0) * (p[0] * u[0] + p[1] * u[1]);
+                [p[0] + s * u[0], p[1] + s * u[1]]
+            }
+        }
+    }
+
+    /// Road-plane coordinates → horizontal survey coordinates: the inverse
+    /// of [`Road::to_plane`], `p = q + (1/k − 1)(q · Ĝ) Ĝ`, in the scalar
+    /// of the simulation (so the Jacobian carries it).
+    pub fn to_survey<D: Scalar>(&self, q: [D; 2]) -> [D; 2] {
+        match self.fall_line() {
+            None => q,
+            Some((u, k)) => {
+                let s = (q[0] * u[0] + q[1] * u[1]) * (1.0 / k - 1.0);
+                [q[0] + s * u[0], q[1] + s * u[1]]
+            }
+        }
+    }
+
+    /// The road of friction `mu` with this grade and these zones (their
+    /// vertices mapped into the plane, their μ constants).
+    pub fn surface<D: Scalar>(&self, mu: D) -> Result<Surface<D>, TrajectoryError> {
+        let mut s = Surface::new(mu)?.with_grade(self.grade)?;
+        if let Some(w) = self.zone_blend {
+            s = s.with_zone_blend(w)?;
+        }
+        for z in &self.zones {
+            let polygon = z.polygon.iter().map(|p| self.to_plane(*p)).collect();
+            s = s.with_zone(polygon, D::from(z.friction))?;
+        }
+        Ok(s)
+    }
 }
 
 /// The rest pose (x, y, heading not wrapped) and its Jacobian with respect
@@ -86,14 +168,17 @@ impl RestModel {
         w.map(WheelSchedule::constant)
     }
 
-    /// The CG at separation (m, ground frame): `O − R(h) r`, the contact
-    /// point `r` (body frame) in plan view (`docs/conventions.md`; an
-    /// instantaneous impulse moves nothing, so the CG at separation is the
-    /// CG at impact).
+    /// The CG at separation (m, ground frame, road-plane coordinates):
+    /// `O − R(h) r`, O mapped into the road plane ([`Road::to_plane`]) and
+    /// the contact point `r` (body frame) in plan view of the vehicle
+    /// (`docs/conventions.md`; an instantaneous impulse moves nothing, so
+    /// the CG at separation is the CG at impact). On the level the plane's
+    /// coordinates are the survey's.
     pub fn start_position(&self, body: &RigidBody, heading: f64) -> [f64; 2] {
         let r = body.contact.unwrap_or_default();
         let g = frame::to_ground(heading, &nalgebra::Vector3::new(r.x, r.y, 0.0));
-        [self.point_of_impact[0] - g.x, self.point_of_impact[1] - g.y]
+        let o = self.road.to_plane(self.point_of_impact);
+        [o[0] - g.x, o[1] - g.y]
     }
 
     /// Simulates from separation (position `p0`, heading `h`) with
@@ -106,7 +191,7 @@ impl RestModel {
         start: [D; 3],
         mu: D,
     ) -> Result<Trajectory<D>, TrajectoryError> {
-        let surface = Surface::new(mu)?;
+        let surface = self.road.surface(mu)?;
         let state = PlanarState {
             x: D::from(p0[0]),
             y: D::from(p0[1]),
@@ -124,16 +209,21 @@ impl RestModel {
         )
     }
 
-    /// The rest pose only (real numbers), or the pose at `FIT_MAX_TIME`
-    /// where the vehicle has not stopped by then; NaN where the run fails.
+    /// The rest pose only (real numbers; position in survey coordinates,
+    /// [`Road::to_survey`]), or the pose at `FIT_MAX_TIME` where the
+    /// vehicle has not stopped by then; NaN where the run fails.
     pub fn pose(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> [f64; 3] {
         match self.trajectory(body, h, input) {
-            Ok(t) => [t.rest.x, t.rest.y, t.rest.heading],
+            Ok(t) => {
+                let [x, y] = self.road.to_survey([t.rest.x, t.rest.y]);
+                [x, y, t.rest.heading]
+            }
             _ => [f64::NAN; 3],
         }
     }
 
-    /// The whole trajectory (real numbers) from `(v'_x, v'_y, ω'_z, μ)`.
+    /// The whole trajectory (real numbers, road-plane coordinates) from
+    /// `(v'_x, v'_y, ω'_z, μ)`.
     pub fn trajectory(
         &self,
         body: &RigidBody,
@@ -157,9 +247,10 @@ impl RestModel {
             let Ok(t) = self.simulate(body, p0, h, [d[0], d[1], d[2]], d[3]) else {
                 return ([f64::NAN; 3], jac);
             };
-            pose = [t.rest.x.re, t.rest.y.re, t.rest.heading.re];
-            jac[0][k] = t.rest.x.eps;
-            jac[1][k] = t.rest.y.eps;
+            let [x, y] = self.road.to_survey([t.rest.x, t.rest.y]);
+            pose = [x.re, y.re, t.rest.heading.re];
+            jac[0][k] = x.eps;
+            jac[1][k] = y.eps;
             jac[2][k] = t.rest.heading.eps;
         }
         (pose, jac)
@@ -189,12 +280,18 @@ impl RestModel {
         let k = v / a2;
         let pose = [p0[0] + vx * k, p0[1] + vy * k, h + w * k];
         // ∂(c k)/∂v_j = (c ∂v/∂v_j + v ∂c/∂v_j)/a2, ∂k/∂μ = −k/μ.
-        let jac = [
+        let mut jac = [
             [(vx * ux + v) / a2, vx * uy / a2, 0.0, -vx * k / mu],
             [vy * ux / a2, (vy * uy + v) / a2, 0.0, -vy * k / mu],
             [w * ux / a2, w * uy / a2, k, -w * k / mu],
         ];
-        (pose, jac)
+        // Back to survey coordinates: a linear map of the position, applied
+        // to its rows of the Jacobian alike.
+        let [x, y] = self.road.to_survey([pose[0], pose[1]]);
+        for c in 0..4 {
+            [jac[0][c], jac[1][c]] = self.road.to_survey([jac[0][c], jac[1][c]]);
+        }
+        ([x, y, pose[2]], jac)
     }
 
     /// Start values from the straight-line run-out formula
@@ -206,7 +303,8 @@ impl RestModel {
     /// heading at rest is not measured). Returns `[v'_x, v'_y, ω'_z]`.
     pub fn runout_start(&self, body: &RigidBody, h: f64, mu: f64) -> [f64; 3] {
         let p0 = self.start_position(body, h);
-        let (dx, dy) = (self.rest.x.value - p0[0], self.rest.y.value - p0[1]);
+        let rest = self.road.to_plane([self.rest.x.value, self.rest.y.value]);
+        let (dx, dy) = (rest[0] - p0[0], rest[1] - p0[1]);
         let d = dx.hypot(dy);
         if d <= 0.0 {
             return [0.0; 3];
@@ -226,8 +324,10 @@ impl RestModel {
     }
 }
 
-/// A trajectory model for forward use (no measurement: the rest in it is a
-/// placeholder that only [`RestModel::runout_start`] reads).
+/// A trajectory model for forward use on a level road without zones (no
+/// measurement: the rest in it is a placeholder that only
+/// [`RestModel::runout_start`] reads); set [`RestModel::road`] for the
+/// scene's grade and zones.
 pub fn rest_model(chassis: Chassis, point_of_impact: [f64; 2]) -> RestModel {
     let zero = crate::case::Measured::exact(0.0);
     RestModel {
@@ -240,5 +340,6 @@ pub fn rest_model(chassis: Chassis, point_of_impact: [f64; 2]) -> RestModel {
             model_sigma_heading: crate::units::rad(crate::case::REST_MODEL_SIGMA_HEADING_DEG),
         },
         point_of_impact,
+        road: Road::default(),
     }
 }

@@ -4,6 +4,7 @@
 
 mod forms;
 mod impact;
+mod road;
 mod trajectory;
 mod vehicle;
 

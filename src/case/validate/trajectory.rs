@@ -1,7 +1,8 @@
 //! The keys of the post-impact trajectory to rest (`docs/case-format.md`,
 //! "Trajectory to rest"): per vehicle `wheelbase`, `track`,
 //! `cg_to_front_axle`, `cg_height`, `wheels` and `[vehicles.rest]`; the
-//! case's `[scene]` (point of impact, tyre–road friction).
+//! case's `[scene]` (point of impact, tyre–road friction; the road's grade
+//! and zones are read in `road.rs`).
 
 use toml::Value;
 
@@ -350,9 +351,31 @@ impl Validator<'_> {
                 self.range_uncertain(m, "scene.friction", &ranges::ROAD_FRICTION)
             })
             .transpose()?;
+        let grade = s.grade.as_ref().map(|g| self.scene_grade(g)).transpose()?;
+        let zones = s
+            .zones
+            .iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, z)| self.zone(z, i))
+            .collect::<Result<Vec<_>, _>>()?;
+        let zone_blend = s
+            .zone_blend
+            .as_ref()
+            .map(|w| self.zone_blend(w))
+            .transpose()?;
+        if zone_blend.is_some() && zones.is_empty() {
+            self.warnings.borrow_mut().push((
+                "scene.zone_blend".into(),
+                "given without [[scene.zones]]: there is no zone edge to blend; not used".into(),
+            ));
+        }
         Ok(Scene {
             point_of_impact,
             friction,
+            grade,
+            zones,
+            zone_blend,
         })
     }
 
@@ -367,6 +390,26 @@ impl Validator<'_> {
         vehicles: &[crate::case::Vehicle; 2],
         scene: &Scene,
     ) -> Result<(), CaseError> {
+        if vehicles.iter().all(|v| v.rest.is_none()) {
+            let unused = [
+                ("scene.grade", scene.grade.is_some(), "the grade enters"),
+                (
+                    "scene.zones",
+                    !scene.zones.is_empty(),
+                    "the friction zones enter",
+                ),
+            ];
+            for (key, given, what) in unused {
+                if given {
+                    self.warnings.borrow_mut().push((
+                        key.into(),
+                        format!(
+                            "given without any [vehicles.rest]: {what} only the trajectories to rest (a [vehicles.runout] takes its own grade and drag); not used"
+                        ),
+                    ));
+                }
+            }
+        }
         for (i, v) in vehicles.iter().enumerate() {
             if v.rest.is_none() {
                 continue;
