@@ -288,8 +288,11 @@ impl RestModel {
         // Back to survey coordinates: a linear map of the position, applied
         // to its rows of the Jacobian alike.
         let [x, y] = self.road.to_survey([pose[0], pose[1]]);
-        for c in 0..4 {
-            [jac[0][c], jac[1][c]] = self.road.to_survey([jac[0][c], jac[1][c]]);
+        let columns: [[f64; 2]; 4] =
+            std::array::from_fn(|c| self.road.to_survey([jac[0][c], jac[1][c]]));
+        for (c, [dx, dy]) in columns.into_iter().enumerate() {
+            jac[0][c] = dx;
+            jac[1][c] = dy;
         }
         ([x, y, pose[2]], jac)
     }
