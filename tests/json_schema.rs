@@ -124,6 +124,27 @@ fn monte_carlo_and_profile_sections_keep_todays_keys() {
     });
 }
 
+/// `rest_trajectories`, only where a vehicle has a measured rest pose
+/// (`cases/slow/evidence-rest.toml`, about 3.5 s without profiles): every
+/// key of docs/output.md, in SI or `_deg`; the other cases have none.
+#[test]
+fn rest_trajectories_section_has_its_keys() {
+    let doc = reconstruct_json("cases/slow/evidence-rest.toml");
+    compare("evidence-rest", &doc, REST_TRAJECTORIES, |p| {
+        under(p, "rest_trajectories")
+    });
+    let t = &doc["rest_trajectories"][0];
+    assert_eq!(t["vehicle"], 1);
+    assert_eq!(t["note"], Value::Null);
+    let s = &t["simulated"];
+    assert_eq!(s["stopped"], true);
+    let path = s["path"].as_array().unwrap();
+    assert_eq!(path.first(), Some(&s["start"]));
+    assert_eq!(path.last(), Some(&s["rest"]));
+    assert_eq!(t["measured"]["sigma_model"], 0.5);
+    assert_eq!(t["measured"]["heading_sigma_model_deg"], 5.0);
+}
+
 #[test]
 fn forward_keeps_todays_keys() {
     let doc = precrash_json(&["forward", "cases/forward-example.toml", "--json"]);
@@ -631,3 +652,48 @@ fn documents_are_printed_in_todays_key_order() {
         sorted(&json::forward(&case.name, &c, source))
     );
 }
+
+/// Key paths of `rest_trajectories` in `reconstruct cases/slow/evidence-rest.toml --json --no-profile`.
+const REST_TRAJECTORIES: &[&str] = &[
+    "rest_trajectories",
+    "rest_trajectories[]",
+    "rest_trajectories[].label",
+    "rest_trajectories[].measured",
+    "rest_trajectories[].measured.heading_deg",
+    "rest_trajectories[].measured.heading_sigma_deg",
+    "rest_trajectories[].measured.heading_sigma_model_deg",
+    "rest_trajectories[].measured.heading_sigma_survey_deg",
+    "rest_trajectories[].measured.sigma",
+    "rest_trajectories[].measured.sigma[]",
+    "rest_trajectories[].measured.sigma_model",
+    "rest_trajectories[].measured.sigma_survey",
+    "rest_trajectories[].measured.sigma_survey[]",
+    "rest_trajectories[].measured.x",
+    "rest_trajectories[].measured.y",
+    "rest_trajectories[].note",
+    "rest_trajectories[].simulated",
+    "rest_trajectories[].simulated.heading_residual_deg",
+    "rest_trajectories[].simulated.path",
+    "rest_trajectories[].simulated.path[]",
+    "rest_trajectories[].simulated.path[].heading_deg",
+    "rest_trajectories[].simulated.path[].t",
+    "rest_trajectories[].simulated.path[].x",
+    "rest_trajectories[].simulated.path[].y",
+    "rest_trajectories[].simulated.position_residual",
+    "rest_trajectories[].simulated.rest",
+    "rest_trajectories[].simulated.rest.heading_deg",
+    "rest_trajectories[].simulated.rest.t",
+    "rest_trajectories[].simulated.rest.x",
+    "rest_trajectories[].simulated.rest.y",
+    "rest_trajectories[].simulated.road_friction",
+    "rest_trajectories[].simulated.start",
+    "rest_trajectories[].simulated.start.heading_deg",
+    "rest_trajectories[].simulated.start.t",
+    "rest_trajectories[].simulated.start.x",
+    "rest_trajectories[].simulated.start.y",
+    "rest_trajectories[].simulated.stopped",
+    "rest_trajectories[].simulated.velocity",
+    "rest_trajectories[].simulated.velocity[]",
+    "rest_trajectories[].simulated.yaw_rate",
+    "rest_trajectories[].vehicle",
+];

@@ -656,3 +656,275 @@ fn monte_carlo_adds_histograms_and_is_the_same_on_any_thread_count() {
     let h = svg_with_class(html, "chart histogram");
     assert_eq!(h.matches("stroke=\"#1F5FA8\"").count(), 8);
 }
+
+/// `cases/slow/evidence-rest.toml` (rest poses with the post-impact
+/// velocities) searched once (about 3.5 s), assembled without profiles, as
+/// an `Analysis` with an empty θ profile: the report's own profiles of
+/// this case take minutes, so the figure and the page are made from this
+/// analysis directly, as the report makes them.
+fn rest_case() -> &'static (
+    case::Case,
+    precrash::report::analysis::Analysis,
+    precrash::report::scene::ScenePlan,
+) {
+    static REST: OnceLock<(
+        case::Case,
+        precrash::report::analysis::Analysis,
+        precrash::report::scene::ScenePlan,
+    )> = OnceLock::new();
+    REST.get_or_init(|| {
+        let c = case::read(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/cases/slow/evidence-rest.toml"
+        )))
+        .unwrap();
+        let settings = Settings::default();
+        let problem = Problem::from_case(&c).unwrap();
+        let search = precrash::internals::outer::search(&problem, &settings);
+        let result = precrash::estimation::result::assemble(&c, &problem, &search, &settings);
+        let profile = profile::Profile {
+            settings: ProfileSettings::default(),
+            chi2_min: result.chi2,
+            theta_hat: result.theta.value,
+            sigma_theta: result.theta.sigma,
+            local: Vec::new(),
+            local_note: Some("not computed in this test".into()),
+            global: Vec::new(),
+            intervals: Vec::new(),
+            lower_minimum: None,
+        };
+        let analysis = precrash::report::analysis::Analysis {
+            result,
+            problem,
+            search,
+            profile,
+            protocol: Err("not checked in this test".into()),
+        };
+        let plan =
+            precrash::report::scene::plan(&c, &analysis.result).expect("a scene with rest poses");
+        (c, analysis, plan)
+    })
+}
+
+/// The report page of the rest case has the scene section in its
+/// contents, the figure, a caption that states the 95 % rule and the
+/// quadrature, and the table of rest poses with each residual in m and
+/// degrees.
+#[test]
+fn rest_case_report_has_the_scene_section() {
+    let (c, a, _) = rest_case();
+    let settings = Settings::default();
+    let html = precrash::report::html::document(&precrash::report::html::ReportInput::new(
+        c, a, &settings,
+    ));
+    assert!(html.contains("<a href=\"#scene\">Scene from impact to rest</a>"));
+    assert!(html.contains("<h2 id=\"scene\">"));
+    let toc_sketch = html.find("<a href=\"#sketch\">").unwrap();
+    let toc_scene = html.find("<a href=\"#scene\">").unwrap();
+    let toc_inputs = html.find("<a href=\"#inputs\">").unwrap();
+    assert!(toc_sketch < toc_scene && toc_scene < toc_inputs);
+    let svg = svg_with_class(&html, "scene");
+    assert_eq!(svg.matches("class=\"sim-path\"").count(), 2);
+    assert_eq!(svg.matches("class=\"rest-ellipse\"").count(), 2);
+    let fig = &html[html.find(svg).unwrap()..];
+    let caption = &fig[..fig.find("</figcaption>").unwrap()];
+    for words in [
+        "95 % ellipse",
+        "√5.991·σ",
+        "σ = √(σ_survey² + σ_model²)",
+        "Vehicle 1 (Van): σ = √(0.050² + 0.500²) = 0.502 m",
+        "one scale in metres",
+    ] {
+        assert!(caption.contains(&escape_text(words)), "caption: {words}");
+    }
+    let r = &a.result;
+    for t in &r.rest_trajectories {
+        let s = t.drawable().unwrap();
+        let cell = format!(
+            "<td class=\"num\">{:.2}, {:+.1}°</td>",
+            s.position_residual,
+            s.heading_residual.unwrap().to_degrees()
+        );
+        assert!(html.contains(&cell), "residual cell {cell}");
+    }
+}
+
+/// The report's escaping of `s` (`&`, `<`, `>`, quotes), for comparing
+/// text with the page.
+fn escape_text(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&#39;")
+}
+
+/// The numbers of a `points="x,y x,y …"` attribute of the polyline of
+/// vehicle `n` with class `class`.
+fn polyline_points(svg: &str, class: &str, n: usize) -> Vec<(f64, f64)> {
+    let start = format!("<polyline class=\"{class}\" data-vehicle=\"{n}\"");
+    let at = svg
+        .find(&start)
+        .unwrap_or_else(|| panic!("no {class} of {n}"));
+    let tag = &svg[at..at + svg[at..].find("/>").unwrap()];
+    let p = tag.find("points=\"").unwrap() + 8;
+    tag[p..p + tag[p..].find('"').unwrap()]
+        .split(' ')
+        .map(|xy| {
+            let (x, y) = xy.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+/// Attribute `name` of the first element starting with `start`.
+fn svg_attr(svg: &str, start: &str, name: &str) -> f64 {
+    let at = svg
+        .find(start)
+        .unwrap_or_else(|| panic!("no element {start}"));
+    let tag = &svg[at..at + svg[at..].find('>').unwrap()];
+    let p = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+    tag[p..p + tag[p..].find('"').unwrap()].parse().unwrap()
+}
+
+/// Each vehicle's drawn path starts at the CG at separation, `O − R(h) r`
+/// worked out here from the case's contact point and the fitted heading,
+/// and ends at the simulated rest pose, which is the pose the fit compared
+/// with the survey (the predicted rest rows of the residuals); in the SVG
+/// both ends sit at those ground points on the figure's scale.
+#[test]
+fn scene_path_runs_from_separation_to_the_fitted_rest() {
+    let (c, a, plan) = rest_case();
+    let r = &a.result;
+    assert_eq!(r.rest_trajectories.len(), 2);
+    let svg = precrash::report::scene::svg(plan);
+    let poi = c.scene.point_of_impact.unwrap();
+    for (i, t) in r.rest_trajectories.iter().enumerate() {
+        assert_eq!(t.vehicle, i);
+        let s = t.drawable().expect("both trajectories stop");
+        let h = r.vehicles[i].heading.value;
+        let k = c.vehicles[i].body.contact.unwrap();
+        let start = [
+            poi[0] - (h.cos() * k.x - h.sin() * k.y),
+            poi[1] - (h.sin() * k.x + h.cos() * k.y),
+        ];
+        assert!(
+            (s.start[0] - start[0]).abs() < 1e-9 && (s.start[1] - start[1]).abs() < 1e-9,
+            "{:?} {start:?}",
+            s.start
+        );
+        let (first, last) = (s.path[0], *s.path.last().unwrap());
+        assert_eq!([first.x, first.y], s.start);
+        assert_eq!([last.x, last.y, last.heading], s.rest);
+        assert_eq!(last.t, s.time);
+        // Finer than the fit's one sample a second: every 50 ms.
+        assert!((s.path[1].t - 0.05).abs() < 1e-9, "{}", s.path[1].t);
+        assert!(s.path.len() as f64 >= s.time / 0.05);
+        // The rest the fit used: its predicted x and y rows, to the bit.
+        for (axis, key) in [(0, "position[0]"), (1, "position[1]")] {
+            let row = r
+                .residuals
+                .iter()
+                .find(|x| x.key == format!("vehicles[{i}].rest.{key}"))
+                .unwrap();
+            assert_eq!(row.predicted, s.rest[axis], "{}", row.key);
+        }
+        let m = &t.measured;
+        let d = (s.rest[0] - m.x).hypot(s.rest[1] - m.y);
+        assert!((s.position_residual - d).abs() < 1e-12);
+        // In the SVG, to 0.01 px.
+        let px = polyline_points(&svg, "sim-path", i + 1);
+        let (a, b) = (
+            plan.layout.to_px(start[0], start[1]),
+            plan.layout.to_px(s.rest[0], s.rest[1]),
+        );
+        for (got, want) in [(px[0], a), (*px.last().unwrap(), b)] {
+            assert!(
+                (got.0 - want.0).abs() < 0.006 && (got.1 - want.1).abs() < 0.006,
+                "vehicle {}: {got:?} against {want:?}",
+                i + 1
+            );
+        }
+    }
+}
+
+/// The 95 % ellipse of a measured rest position: semi-axes
+/// √5.991 · √(σ_survey² + σ_model²) on the figure's scale. The case's
+/// survey σ is 0.05 m and the default model σ 0.5 m, so by hand
+/// √5.991 · 0.502494 = 1.22993 m.
+#[test]
+fn scene_ellipse_is_the_95_percent_region_of_the_fit_sigma() {
+    let (_, a, plan) = rest_case();
+    let r = &a.result;
+    let svg = precrash::report::scene::svg(plan);
+    let ppm = plan.layout.pixels_per_metre();
+    assert_eq!(
+        svg_attr(&svg, "<svg class=\"scene\"", "data-pixels-per-metre"),
+        ppm
+    );
+    for t in &r.rest_trajectories {
+        assert_eq!(t.measured.sigma_survey, [0.05, 0.05]);
+        assert_eq!(t.measured.sigma_model, 0.5);
+        let start = format!(
+            "<ellipse class=\"rest-ellipse\" data-vehicle=\"{}\"",
+            t.vehicle + 1
+        );
+        for axis in ["rx", "ry"] {
+            let px = svg_attr(&svg, &start, axis);
+            assert!(
+                (px - 1.22993 * ppm).abs() < 1e-3 * px,
+                "{axis} {px} px, want {} px",
+                1.22993 * ppm
+            );
+        }
+    }
+}
+
+/// The scale bar is as long in pixels as its metres times the figure's
+/// pixels per metre, and that scale is the one the plot draws with: the
+/// drawn distance from separation to rest is the simulated one.
+#[test]
+fn scene_scale_bar_and_plot_share_one_scale() {
+    let (_, a, plan) = rest_case();
+    let r = &a.result;
+    let svg = precrash::report::scene::svg(plan);
+    let ppm = svg_attr(&svg, "<svg class=\"scene\"", "data-pixels-per-metre");
+    let metres = svg_attr(&svg, "<rect class=\"scale-bar\"", "data-metres");
+    let width = svg_attr(&svg, "<rect class=\"scale-bar\"", "width");
+    assert!(
+        (width - metres * ppm).abs() < 1e-3,
+        "{width} px for {metres} m"
+    );
+    assert!(svg.contains(&format!(">{metres} m<")), "the bar's label");
+    for t in &r.rest_trajectories {
+        let s = t.drawable().unwrap();
+        let px = polyline_points(&svg, "sim-path", t.vehicle + 1);
+        let (a, b) = (px[0], *px.last().unwrap());
+        let drawn = (b.0 - a.0).hypot(b.1 - a.1) / ppm;
+        let true_m = (s.rest[0] - s.start[0]).hypot(s.rest[1] - s.start[1]);
+        assert!((drawn - true_m).abs() < 0.02, "{drawn} m drawn, {true_m} m");
+        // Y up: a rest north of the start (larger Y) is higher on the page.
+        assert_eq!(b.1 < a.1, s.rest[1] > s.start[1]);
+    }
+    // Nothing of the paths off the plot.
+    let w: f64 = svg_attr(&svg, "<svg class=\"scene\"", "width");
+    for t in &r.rest_trajectories {
+        for (x, y) in polyline_points(&svg, "sim-path", t.vehicle + 1) {
+            assert!(x > 0.0 && x < w && y > 0.0, "({x}, {y})");
+        }
+    }
+}
+
+/// A case without rest poses has no scene figure, no scene section and
+/// no `rest_trajectories`.
+#[test]
+fn seed_report_has_no_scene_figure() {
+    let html = seed_report();
+    assert!(!html.contains("<svg class=\"scene\""));
+    assert!(!html.contains("id=\"scene\""));
+    assert!(!html.contains("Scene from impact to rest"));
+    let c = case::read(Path::new(SEED)).unwrap();
+    let r = reconstruct(&c, &Settings::default()).unwrap();
+    assert!(r.rest_trajectories.is_empty());
+    assert!(precrash::report::scene::plan(&c, &r).is_none());
+}

@@ -19,7 +19,9 @@
 //! - `uncertainty`, `profile`, `montecarlo`, `sensitivity`: linearised
 //!   covariance and identifiability, χ² profiles, Monte Carlo refits and
 //!   elasticities, reported in the [`Reconstruction`];
-//! - [`result`]: the outcome with its [`Status`].
+//! - [`result`]: the outcome with its [`Status`];
+//! - [`rest_path`]: each vehicle's trajectory to rest at the answer, beside
+//!   its measured rest pose (the report's scene figure).
 
 pub(crate) mod audit;
 pub(crate) mod evidence;
@@ -32,6 +34,7 @@ pub(crate) mod params;
 pub(crate) mod problem;
 pub(crate) mod profile;
 pub(crate) mod rest;
+pub mod rest_path;
 pub mod result;
 pub(crate) mod sensitivity;
 pub mod settings;

@@ -36,6 +36,21 @@ pub fn fit_options() -> Options {
     }
 }
 
+/// The integration settings of a fitted trajectory drawn in the report's
+/// scene figure: [`fit_options`] (the same step, so the same rest pose to
+/// the last bit) with a path sample every [`DRAW_SAMPLE_EVERY`] steps
+/// (50 ms) instead of one a second.
+pub fn draw_options() -> Options {
+    Options {
+        sample_every: DRAW_SAMPLE_EVERY,
+        ..fit_options()
+    }
+}
+
+/// Steps between the path samples of [`draw_options`]: 5 steps of 10 ms,
+/// 50 ms, so that at 30 m/s the samples are 1.5 m apart.
+pub const DRAW_SAMPLE_EVERY: usize = 5;
+
 /// The trajectories of the fit are cut at this time (s). A candidate state
 /// far from the answer (a free-rolling vehicle at a high speed) would
 /// otherwise roll for minutes of simulated time; the pose where it is cut
@@ -106,6 +121,20 @@ impl RestModel {
         start: [D; 3],
         mu: D,
     ) -> Result<Trajectory<D>, TrajectoryError> {
+        self.simulate_with(body, p0, h, start, mu, &fit_options())
+    }
+
+    /// [`RestModel::simulate`] with other integration settings (the
+    /// report's `draw_options`).
+    pub fn simulate_with<D: Scalar>(
+        &self,
+        body: &RigidBody,
+        p0: [f64; 2],
+        h: f64,
+        start: [D; 3],
+        mu: D,
+        options: &Options,
+    ) -> Result<Trajectory<D>, TrajectoryError> {
         let surface = Surface::new(mu)?;
         let state = PlanarState {
             x: D::from(p0[0]),
@@ -120,7 +149,7 @@ impl RestModel {
             &self.wheels(),
             &surface,
             &state,
-            &fit_options(),
+            options,
         )
     }
 

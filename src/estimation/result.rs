@@ -348,6 +348,9 @@ pub struct Reconstruction {
     pub profiles: Vec<Profile>,
     /// The Monte Carlo run, where asked for.
     pub monte_carlo: Option<MonteCarlo>,
+    /// Each vehicle with a measured rest pose, with its simulated
+    /// trajectory from separation to rest at the answer.
+    pub rest_trajectories: Vec<super::rest_path::RestTrajectory>,
 }
 
 fn param_unit_scale(k: ParamKind) -> (f64, &'static str) {
@@ -1325,5 +1328,6 @@ pub fn assemble(
         truth_speeds: case.truth.speeds,
         profiles: Vec::new(),
         monte_carlo: None,
+        rest_trajectories: super::rest_path::at_answer(case, problem, &state),
     }
 }

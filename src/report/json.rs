@@ -16,6 +16,7 @@ use serde_json::Value;
 use crate::estimation::montecarlo::{COLUMNS, MonteCarlo};
 use crate::estimation::problem::ParamKind;
 use crate::estimation::profile::{DELTA_CHI2_95, Profile, Target};
+use crate::estimation::rest_path::RestTrajectory;
 use crate::estimation::result::{
     Estimate, Interval, LineOfActionEstimate, Reconstruction, Residual, RunoutReading,
     VehicleEstimate,
@@ -172,6 +173,10 @@ struct ReconstructionDoc<'a> {
     profiles: Vec<ProfileDoc>,
     ratio: Option<&'a str>,
     residuals: Vec<ResidualDoc<'a>>,
+    /// Only where a vehicle has a measured rest pose, so the other cases'
+    /// key sets stay as they were.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    rest_trajectories: Vec<RestTrajectoryDoc<'a>>,
     restitution: Option<f64>,
     run_outs: Vec<RunOutDoc<'a>>,
     schema_version: u32,
@@ -230,6 +235,11 @@ impl<'a> ReconstructionDoc<'a> {
             profiles: r.profiles.iter().map(ProfileDoc::of).collect(),
             ratio: r.ratio,
             residuals: r.residuals.iter().map(ResidualDoc::of).collect(),
+            rest_trajectories: r
+                .rest_trajectories
+                .iter()
+                .map(RestTrajectoryDoc::of)
+                .collect(),
             restitution: r.restitution,
             run_outs: r.run_outs.iter().map(RunOutDoc::of).collect(),
             schema_version: SCHEMA_VERSION,
@@ -491,6 +501,104 @@ impl<'a> RunOutDoc<'a> {
             vehicle: x.vehicle + 1,
             yaw_rate: x.yaw_rate.map(|w| w.value),
             yaw_rate_sigma: x.yaw_rate.map(|w| w.sigma),
+        }
+    }
+}
+
+/// A vehicle's measured rest pose and its trajectory at the answer
+/// (`docs/output.md`, `rest_trajectories`): SI, angles in degrees.
+#[derive(Serialize)]
+struct RestTrajectoryDoc<'a> {
+    label: &'a str,
+    measured: MeasuredRestDoc,
+    note: Option<&'a str>,
+    simulated: Option<SimulatedRestDoc>,
+    vehicle: usize,
+}
+
+#[derive(Serialize)]
+struct MeasuredRestDoc {
+    heading_deg: Option<f64>,
+    heading_sigma_deg: Option<f64>,
+    heading_sigma_model_deg: f64,
+    heading_sigma_survey_deg: Option<f64>,
+    sigma: [f64; 2],
+    sigma_model: f64,
+    sigma_survey: [f64; 2],
+    x: f64,
+    y: f64,
+}
+
+#[derive(Serialize)]
+struct PathPointDoc {
+    heading_deg: f64,
+    t: f64,
+    x: f64,
+    y: f64,
+}
+
+#[derive(Serialize)]
+struct SimulatedRestDoc {
+    heading_residual_deg: Option<f64>,
+    path: Vec<PathPointDoc>,
+    position_residual: f64,
+    rest: PathPointDoc,
+    road_friction: f64,
+    start: PathPointDoc,
+    stopped: bool,
+    velocity: [f64; 2],
+    yaw_rate: f64,
+}
+
+impl<'a> RestTrajectoryDoc<'a> {
+    fn of(x: &'a RestTrajectory) -> Self {
+        let deg = units::deg;
+        let m = &x.measured;
+        Self {
+            label: &x.label,
+            measured: MeasuredRestDoc {
+                heading_deg: m.heading.map(|h| units::normalize_deg(deg(h))),
+                heading_sigma_deg: m.heading_sigma.map(deg),
+                heading_sigma_model_deg: deg(m.heading_sigma_model),
+                heading_sigma_survey_deg: m.heading_sigma_survey.map(deg),
+                sigma: m.sigma,
+                sigma_model: m.sigma_model,
+                sigma_survey: m.sigma_survey,
+                x: m.x,
+                y: m.y,
+            },
+            note: x.note.as_deref(),
+            simulated: x.simulated.as_ref().map(|s| SimulatedRestDoc {
+                heading_residual_deg: s.heading_residual.map(deg),
+                path: s
+                    .path
+                    .iter()
+                    .map(|p| PathPointDoc {
+                        heading_deg: deg(p.heading),
+                        t: p.t,
+                        x: p.x,
+                        y: p.y,
+                    })
+                    .collect(),
+                position_residual: s.position_residual,
+                rest: PathPointDoc {
+                    heading_deg: deg(s.rest[2]),
+                    t: s.time,
+                    x: s.rest[0],
+                    y: s.rest[1],
+                },
+                road_friction: s.road_friction,
+                start: PathPointDoc {
+                    heading_deg: deg(s.start_heading),
+                    t: 0.0,
+                    x: s.start[0],
+                    y: s.start[1],
+                },
+                stopped: s.stopped,
+                velocity: s.velocity,
+                yaw_rate: s.yaw_rate,
+            }),
+            vehicle: x.vehicle + 1,
         }
     }
 }

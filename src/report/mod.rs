@@ -16,6 +16,8 @@ pub mod json;
 pub mod markup;
 /// The χ² profile over θ.
 pub mod profile;
+/// The scene from impact to rest: simulated paths and measured rest poses.
+pub mod scene;
 /// The plan-view sketch at impact.
 pub mod sketch;
 /// Human-readable tables.

@@ -2,7 +2,8 @@
 //! CSS and inline SVG, no script, no network, no external asset, readable on
 //! screen and on paper.
 //!
-//! Sections: summary, sketch at impact, inputs, results, residuals, χ²
+//! Sections: summary, sketch at impact, the scene from impact to rest
+//! (where a vehicle has a measured rest pose), inputs, results, residuals, χ²
 //! profile over θ, Monte Carlo, protocol checks, and the audit record (the
 //! exact input file, its SHA-256, the precrash version and the settings).
 //!
@@ -37,6 +38,7 @@ mod monte_carlo;
 mod protocol_checks;
 mod residuals;
 mod results;
+mod scene_paths;
 mod style;
 mod summary;
 
@@ -201,11 +203,17 @@ pub fn document(input: &ReportInput<'_>) -> String {
     summary::header(&mut d, input, &shown);
     summary::summary(&mut d, r, input.units);
     d.raw("<nav class=\"toc\"><strong>Contents</strong><ol>");
+    let has_scene = scene_paths::plan(input).is_some();
     for (id, title) in SECTIONS.iter().skip(1) {
         let _ = write!(d.o, "<li><a href=\"#{id}\">{}</a></li>", escape(title));
+        if *id == "sketch" && has_scene {
+            let (id, title) = scene_paths::SECTION;
+            let _ = write!(d.o, "<li><a href=\"#{id}\">{}</a></li>", escape(title));
+        }
     }
     d.raw("</ol></nav>\n");
     impact_sketch::sketch_section(&mut d, input);
+    scene_paths::scene_section(&mut d, input);
     inputs::inputs_section(&mut d, input);
     results::results_section(&mut d, input);
     residuals::residuals_section(&mut d, input);
