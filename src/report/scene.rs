@@ -395,20 +395,14 @@ pub fn svg(plan: &ScenePlan) -> String {
     while gx <= lay.x.1 {
         let (x, _) = lay.to_px(gx, 0.0);
         s.line((x, py0), (x, py1), &grid, 1.0, "");
-        s.text(
-            (x, py1 + 14.0),
-            13.0,
-            "middle",
-            &ink,
-            &format!("{}", round(gx)),
-        );
+        s.text((x, py1 + 14.0), 13.0, "middle", &ink, &round(gx));
         gx += step;
     }
     let mut gy = (lay.y.0 / step).ceil() * step;
     while gy <= lay.y.1 {
         let (_, y) = lay.to_px(0.0, gy);
         s.line((px0, y), (px1, y), &grid, 1.0, "");
-        s.text((px0 - 6.0, y), 13.0, "end", &ink, &format!("{}", round(gy)));
+        s.text((px0 - 6.0, y), 13.0, "end", &ink, &round(gy));
         gy += step;
     }
     let _ = writeln!(
