@@ -34,6 +34,31 @@ pub struct Linearization {
     pub jacobian: DMatrix<f64>,
 }
 
+/// A Jacobian column below this fraction of the largest, both at their
+/// parameters' typical sizes ([`typical_size`]), is no information: moving
+/// the parameter by its own size changes the residuals by less than a
+/// millionth of what the most telling parameter's does.
+const NEGLIGIBLE_COLUMN: f64 = 1e-6;
+
+/// The size over which a parameter's influence on the residuals is judged
+/// (SI): a speed, mass or other value its own magnitude (at least 1), an
+/// angle a radian, a contact coordinate a metre, an impulse component or
+/// |S| the impulse magnitude (a component near zero is still a part of
+/// |S|), an angular impulse |S| over a metre.
+fn typical_size(kind: ParamKind, s: &State) -> f64 {
+    let own = s.get(kind).abs().max(1.0);
+    let impulse = s.magnitude.abs().max(1.0);
+    match kind {
+        ParamKind::Heading(_) | ParamKind::Azimuth | ParamKind::Elevation | ParamKind::Normal => {
+            1.0
+        }
+        ParamKind::Contact(..) => 1.0,
+        ParamKind::Magnitude | ParamKind::Impulse(_) => impulse,
+        ParamKind::AngularImpulse(..) => own.max(impulse),
+        _ => own,
+    }
+}
+
 /// Finite-difference step for a parameter.
 fn step(kind: ParamKind, x: f64) -> f64 {
     match kind {
@@ -115,13 +140,31 @@ pub fn linearize(
     if nf == 0 {
         return empty(1.0);
     }
+    // Unit columns, except a column that is negligible at the parameters'
+    // typical sizes: scaled to unit it would be round-off (of a trajectory
+    // run, a frame rotation) blown up into a direction the data seem to
+    // fix. It keeps its physical size relative to the largest column, so
+    // its singular value stays small and it is named as undetermined
+    // (`docs/inverse.md`, "Identifiability"; found on rest poses alone,
+    // where nothing in plan view sees the binormal impulse: σ(|S|) of
+    // 6·10¹⁰ N·s with "converged" and no warning).
+    let norms: Vec<f64> = (0..nf).map(|c| j.column(c).norm()).collect();
+    let typical: Vec<f64> = free.iter().map(|k| typical_size(*k, s)).collect();
+    let widest = norms
+        .iter()
+        .zip(&typical)
+        .map(|(n, a)| n * a)
+        .filter(|w| w.is_finite())
+        .fold(0.0, f64::max);
     let scale: Vec<f64> = (0..nf)
         .map(|c| {
-            let n = j.column(c).norm();
-            if n > 0.0 && n.is_finite() {
-                1.0 / n
-            } else {
+            let n = norms[c];
+            if !(n > 0.0 && n.is_finite()) {
                 1.0
+            } else if n * typical[c] < NEGLIGIBLE_COLUMN * widest {
+                typical[c] / widest
+            } else {
+                1.0 / n
             }
         })
         .collect();
@@ -216,7 +259,32 @@ impl Linearization {
             return None;
         }
         let var = (&g * c * g.transpose())[(0, 0)];
-        var.is_finite().then(|| var.max(0.0).sqrt())
+        let sigma = var.is_finite().then(|| var.max(0.0).sqrt())?;
+        (!self.moved_along_nuisance(s, &f, sigma)).then_some(sigma)
+    }
+
+    /// Whether moving along a nuisance direction by its largest
+    /// parameter's typical size ([`typical_size`]; the data do not bound the
+    /// move) changes `f` by more than `sigma`: a quantity flat to first order
+    /// there but not beyond, like |S| where the free binormal impulse is
+    /// zero (`|S| = √(S_plan² + S_b²)`; found on rest poses alone, where
+    /// |S| was shown ± 729 N·s though any S_b fits).
+    fn moved_along_nuisance(&self, s: &State, f: &dyn Fn(&State) -> f64, sigma: f64) -> bool {
+        let f0 = f(s);
+        self.nuisance.iter().any(|dir| {
+            let Some(&(lead, _)) = dir.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())) else {
+                return false;
+            };
+            let t = typical_size(lead, s);
+            [t, -t].iter().any(|t| {
+                let mut moved = *s;
+                for (k, x) in dir {
+                    moved.set(*k, s.get(*k) + t * x);
+                }
+                let d = (f(&moved) - f0).abs();
+                d.is_finite() && d > sigma.max(1e-9 * f0.abs())
+            })
+        })
     }
 
     /// σ of a free parameter; `None` where a nuisance direction moves it
