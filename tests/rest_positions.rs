@@ -1,10 +1,8 @@
 //! Rest positions from the post-impact trajectory as measurements (issue 13,
 //! second part): the Jacobian of the simulated rest pose against central
 //! differences, `forward --evidence rest` against the fit's own prediction
-//! at the truth, and bad input naming its key (exit 2).
-//!
-//! Not here (too slow to run as a test today, see docs/trajectory.md,
-//! "Rest positions in the fit"): a full reconstruct round trip.
+//! at the truth, bad input naming its key (exit 2), and reconstruct round
+//! trips from rest poses with velocities and from rest poses alone.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -315,5 +313,77 @@ fn rest_and_velocities_round_trip_recovers_the_truth() {
         let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
         assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
         assert!(hi - lo < 0.6, "[{lo}, {hi}] wider than the data allow");
+    }
+}
+
+/// `cases/forward-rest.toml`'s truth with only its rest poses (no
+/// velocities; noise as in [`round_trip`]), reconstructed without profiles.
+fn rest_only(name: &str, noise: &str, seed: &str) -> serde_json::Value {
+    let out = tmp(&format!("rest-only-{name}"));
+    write_rest_case(&out, noise, seed, &["--evidence-only"]);
+    let o = run(&[
+        "reconstruct",
+        out.to_str().unwrap(),
+        "--no-profile",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// Round trip from rest poses alone (issue 13): six rows (x, y and heading
+/// of two rest poses) for the two speeds and the impulse. Exact data give
+/// the truth (20 and 15 m/s) back to 10⁻⁴ m/s with χ² ≈ 0 — the search must
+/// find the truth's turn counts (van 9.5 rad/s, saloon 6.0 rad/s after the
+/// impact: +2 and +1 turns by the rest heading's branch), not a basin of
+/// another turn count; with noise (seed 1, the data of
+/// `cases/slow/evidence-rest-only.toml`) the answer converges and both 95 %
+/// intervals hold the truth.
+#[test]
+fn rest_poses_alone_round_trip_recovers_the_truth() {
+    let exact = rest_only("exact", "0", "0");
+    assert_eq!(exact["status"], "converged", "{exact}");
+    assert!(exact["chi2"].as_f64().unwrap() < 1e-6, "{}", exact["chi2"]);
+    for (v, truth) in exact["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([20.0, 15.0])
+    {
+        let s = v["speed"]["value"].as_f64().unwrap();
+        assert!((s - truth).abs() < 1e-4, "{s} vs {truth}");
+    }
+    // Plan-view data see nothing of the binormal impulse (a vertical
+    // impulse has no yaw moment and no horizontal component): a nuisance,
+    // named, counted as a degree of freedom (7 rows − 6 unknowns + 1), and
+    // |S|, ψ and θ_b carry no ± (before: ± 6·10¹⁰ N·s under "converged").
+    let nuisance = exact["identifiability"]["nuisance"].as_array().unwrap();
+    assert_eq!(nuisance.len(), 1, "{nuisance:?}");
+    assert!(
+        nuisance[0].as_str().unwrap().contains("S_b"),
+        "{nuisance:?}"
+    );
+    assert_eq!(exact["dof"], 2);
+    assert!(
+        exact["impulse"]["magnitude_sigma"].is_null(),
+        "{}",
+        exact["impulse"]
+    );
+    assert!(exact["impulse_elevation_deg"]["sigma"].is_null());
+    assert!(exact["theta_b"]["sigma"].is_null());
+    let noisy = rest_only("noisy", "0.05", "1");
+    assert_eq!(noisy["status"], "converged", "{noisy}");
+    for (v, truth) in noisy["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([20.0, 15.0])
+    {
+        let ci = v["speed"]["ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
+        // Six rows of survey and model σ: wider than with velocities, but
+        // an answer, not a bound-to-bound range.
+        assert!(hi - lo < 5.0, "[{lo}, {hi}]");
     }
 }

@@ -768,7 +768,7 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
     let other = if problem.rest_models.iter().any(Option::is_some) && found.inner.ok {
         let state = problem.state(&found.outer, found.inner.q.as_slice());
         let (from, _) = angular.values(&state);
-        refine_in(&angular, settings, &from)
+        refine_in(&angular, settings, &from, None)
     } else {
         search_in(&angular, settings, method)
     };
@@ -1067,7 +1067,19 @@ fn refine_with(
     start: &[f64],
     near: Option<&State>,
 ) -> Search {
-    let found = refine_in(problem, settings, start);
+    // With rest poses a cold start inverts every trajectory on every turn
+    // count (seconds): a profile point or Monte Carlo sample starts its
+    // inner block from the known optimum instead.
+    let warm = near
+        .filter(|_| problem.rest_models.iter().any(Option::is_some))
+        .map(|s| {
+            let mut s = *s;
+            for (p, v) in problem.outer.iter().zip(start) {
+                s.set(p.kind, *v);
+            }
+            DVector::from_vec(problem.values(&s).1)
+        });
+    let found = refine_in(problem, settings, start, warm);
     if !needs_angular(problem, &found) {
         return found;
     }
@@ -1085,13 +1097,21 @@ fn refine_with(
         None => problem.state(&found.outer, found.inner.q.as_slice()),
     };
     let (from, _) = angular.values(&state);
-    let other = refine_in(&angular, settings, &from);
+    let other = refine_in(&angular, settings, &from, None);
     better(problem, &angular, found, other)
 }
 
 /// [`refine`] in the problem's own parameterisation.
-fn refine_in(problem: &Problem, settings: &Settings, start: &[f64]) -> Search {
+fn refine_in(
+    problem: &Problem,
+    settings: &Settings,
+    start: &[f64],
+    warm: Option<DVector<f64>>,
+) -> Search {
     let cost = OuterCost::new(problem);
+    if let Some(q) = warm.filter(|q| q.len() == problem.inner.len()) {
+        *cost.last.borrow_mut() = Some((start.to_vec(), q));
+    }
     if problem.outer.is_empty() {
         return finish(&cost, Vec::new(), true, Counters::default());
     }
