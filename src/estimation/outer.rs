@@ -765,10 +765,10 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
     // form is refined from the Cartesian answer's direction, not searched
     // over the whole sphere (`docs/trajectory.md`, "Starts from the
     // inverted trajectories").
-    let other = if problem.rest_models.iter().any(Option::is_some) && found.inner.ok {
+    let other = if rest_problem(problem) && found.inner.ok {
         let state = problem.state(&found.outer, found.inner.q.as_slice());
-        let (from, _) = angular.values(&state);
-        refine_in(&angular, settings, &from, None)
+        let (from, q) = angular.values(&state);
+        refine_in(&angular, settings, &from, Some(DVector::from_vec(q)))
     } else {
         search_in(&angular, settings, method)
     };
@@ -1070,15 +1070,13 @@ fn refine_with(
     // With rest poses a cold start inverts every trajectory on every turn
     // count (seconds): a profile point or Monte Carlo sample starts its
     // inner block from the known optimum instead.
-    let warm = near
-        .filter(|_| problem.rest_models.iter().any(Option::is_some))
-        .map(|s| {
-            let mut s = *s;
-            for (p, v) in problem.outer.iter().zip(start) {
-                s.set(p.kind, *v);
-            }
-            DVector::from_vec(problem.values(&s).1)
-        });
+    let warm = near.filter(|_| rest_problem(problem)).map(|s| {
+        let mut s = *s;
+        for (p, v) in problem.outer.iter().zip(start) {
+            s.set(p.kind, *v);
+        }
+        DVector::from_vec(problem.values(&s).1)
+    });
     let found = refine_in(problem, settings, start, warm);
     if !needs_angular(problem, &found) {
         return found;
@@ -1096,9 +1094,16 @@ fn refine_with(
         }
         None => problem.state(&found.outer, found.inner.q.as_slice()),
     };
-    let (from, _) = angular.values(&state);
-    let other = refine_in(&angular, settings, &from, None);
+    let (from, q) = angular.values(&state);
+    let warm = rest_problem(problem).then(|| DVector::from_vec(q));
+    let other = refine_in(&angular, settings, &from, warm);
     better(problem, &angular, found, other)
+}
+
+/// Whether rest poses are measured: every evaluation then simulates
+/// trajectories, and a cold inner start inverts them on every turn count.
+fn rest_problem(problem: &Problem) -> bool {
+    problem.rest_models.iter().any(Option::is_some)
 }
 
 /// [`refine`] in the problem's own parameterisation.
