@@ -288,7 +288,27 @@ pub struct Vehicle {
     pub chassis: Option<Chassis>,
     /// The surveyed rest position, where given (`[vehicles.rest]`).
     pub rest: Option<Rest>,
+    /// Tyre marks, each of one wheel (`[[vehicles.marks]]`).
+    pub marks: Vec<Marks>,
 }
+
+/// `[[vehicles.marks]]`: points surveyed on the tyre mark of one wheel
+/// (`docs/trajectory.md`, "Tyre marks").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marks {
+    /// The wheel, in the order of `wheels`: 0 front left, 1 front right,
+    /// 2 rear left, 3 rear right.
+    pub wheel: usize,
+    /// Points on the mark (m, ground frame, survey coordinates).
+    pub points: Vec<[f64; 2]>,
+    /// The survey σ of each point (m).
+    pub sigma: f64,
+    /// The trajectory model's own σ of a point (m), added in quadrature.
+    pub model_sigma: f64,
+}
+
+/// The wheel names of `[[vehicles.marks]] wheel`, in the order of `wheels`.
+pub const WHEEL_NAMES: [&str; 4] = ["front-left", "front-right", "rear-left", "rear-right"];
 
 /// The geometry and post-impact wheel states of a vehicle for its
 /// trajectory to rest (`docs/case-format.md`, "Trajectory to rest").

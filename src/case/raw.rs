@@ -256,6 +256,28 @@ pub struct RawVehicle {
     /// The surveyed rest position.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rest: Option<RawRest>,
+    /// Tyre marks, each of one wheel, surveyed as points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub marks: Option<Vec<RawMarks>>,
+}
+
+/// `[[vehicles.marks]]`: a tyre mark of one wheel, surveyed as points.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMarks {
+    /// `"front-left"`, `"front-right"`, `"rear-left"` or `"rear-right"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheel: Option<String>,
+    /// `[[x, y], …]`, m, ground frame (survey coordinates): points on the mark.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<Value>>,
+    /// m: the survey σ of each point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<Value>,
+    /// m: the trajectory model's own σ of a point, added in quadrature
+    /// (default: the vehicle's rest-position model σ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_sigma: Option<Value>,
 }
 
 /// `[vehicles.after]`.
@@ -346,6 +368,7 @@ pub fn keys_at(path: &[&str]) -> Option<&'static [&'static str]> {
         ["vehicles", "runout"] => fields::<RawRunout>(),
         ["vehicles", "edr"] => fields::<RawEdr>(),
         ["vehicles", "rest"] => fields::<RawRest>(),
+        ["vehicles", "marks"] => fields::<RawMarks>(),
         ["scene"] => fields::<RawScene>(),
         ["scene", "zones"] => fields::<RawZone>(),
         _ => return None,
@@ -382,6 +405,10 @@ pub fn expected_at(path: &[&str], element: bool) -> Option<&'static str> {
         ["vehicles", "after", "angular_velocity"] => NUMBERS,
         ["vehicles", "edr", "position"] => NUMBERS,
         ["vehicles", "rest", "position"] => NUMBERS,
+        ["vehicles", "marks"] if element => return Some("a [[vehicles.marks]] table"),
+        ["vehicles", "marks"] => "an array of [[vehicles.marks]] tables",
+        ["vehicles", "marks", "wheel"] => STRING,
+        ["vehicles", "marks", "points"] => "an array of points [x, y] in m",
         ["scene", "point_of_impact"] => NUMBERS,
         ["scene", "zones"] if element => return Some("a [[scene.zones]] table"),
         ["scene", "zones"] => "an array of [[scene.zones]] tables",

@@ -265,6 +265,10 @@ pub enum EvidenceKind {
     /// Rest position and heading from the post-impact trajectory
     /// (`docs/trajectory.md`), written by [`add_rest`].
     Rest,
+    /// Tyre marks of the two front wheels along the post-impact trajectory
+    /// (`docs/trajectory.md`, "Tyre marks"), written by [`add_marks`] (with
+    /// `Rest`).
+    Marks,
 }
 
 impl EvidenceKind {
@@ -277,17 +281,19 @@ impl EvidenceKind {
             EvidenceKind::Edr => "edr",
             EvidenceKind::Ees => "ees",
             EvidenceKind::Rest => "rest",
+            EvidenceKind::Marks => "marks",
         }
     }
 
     /// Every kind, in command-line order.
-    pub const ALL: [EvidenceKind; 6] = [
+    pub const ALL: [EvidenceKind; 7] = [
         EvidenceKind::Runout,
         EvidenceKind::Rotation,
         EvidenceKind::Departure,
         EvidenceKind::Edr,
         EvidenceKind::Ees,
         EvidenceKind::Rest,
+        EvidenceKind::Marks,
     ];
 }
 
@@ -520,6 +526,123 @@ pub fn add_rest(
             " Rest positions of {written} vehicle(s) from the trajectory model (survey σ {REST_SURVEY_SIGMA} m, {REST_SURVEY_SIGMA_HEADING_DEG}°; {}).",
             if opts.noise {
                 "with noise at the survey and model σ in quadrature"
+            } else {
+                "exact"
+            }
+        ));
+    }
+    Ok(())
+}
+
+/// σ of a surveyed tyre-mark point written by [`add_marks`] (m).
+pub const MARK_SURVEY_SIGMA: f64 = 0.05;
+/// Spacing along the path of the mark points written by [`add_marks`] (m).
+pub const MARK_SPACING: f64 = 1.0;
+/// The wheels whose marks [`add_marks`] writes: front left and front right.
+pub const MARK_WHEELS: [usize; 2] = [0, 1];
+
+/// Adds `[[vehicles.marks]]` of the two front wheels ([`MARK_WHEELS`]) to
+/// every vehicle of `raw` that has a `[vehicles.rest]` (from [`add_rest`]):
+/// points every [`MARK_SPACING`] m of arc along each wheel's contact path
+/// (`docs/trajectory.md`, (T17)) on the trajectory to rest simulated from
+/// the true post-impact state, the first half a spacing from separation,
+/// in survey coordinates; the fit's own integration settings, so that exact
+/// points lie on the path the fit predicts at the truth. The survey σ
+/// written is [`MARK_SURVEY_SIGMA`]; with noise each point is moved across
+/// the path (along its left normal) by a draw with the σ the fit will use
+/// (survey and default model σ in quadrature), reproducible from the seed.
+pub fn add_marks(
+    raw: &mut RawCase,
+    case: &Case,
+    collision: &Collision,
+    opts: &EvidenceOptions,
+) -> Result<(), String> {
+    use crate::estimation::rest_model;
+    let mut rng = SplitMix64::new(opts.seed ^ 0x5eed_3a45_0000_0013);
+    let mut noisy = |s: f64| if opts.noise { s * rng.normal() } else { 0.0 };
+    let (Some(poi), Some(mu)) = (case.scene.point_of_impact, case.scene.friction) else {
+        return Err(
+            "--evidence marks needs [scene] point_of_impact and friction in the forward case"
+                .into(),
+        );
+    };
+    let after = collision.after();
+    let sigma = MARK_SURVEY_SIGMA.hypot(super::REST_MODEL_SIGMA_POSITION);
+    let vehicles = raw
+        .vehicles
+        .as_mut()
+        .expect("a synthetic case has vehicles");
+    let mut written = 0;
+    for (i, v) in vehicles.iter_mut().enumerate() {
+        let body = &collision.bodies[i];
+        if body.fixed || v.rest.is_none() {
+            continue;
+        }
+        let (Some(chassis), Some(w)) = (case.vehicles[i].chassis, after[i].angular_velocity) else {
+            continue;
+        };
+        let mut model = rest_model(chassis, poi);
+        model.road = crate::estimation::Road::of(&case.scene);
+        let h = collision.before[i].heading;
+        let m = &after[i];
+        let options = crate::physics::trajectory::Options {
+            keep_states: true,
+            ..crate::estimation::fit_options()
+        };
+        let p0 = model.start_position(body, h);
+        let t = model
+            .simulate_with(
+                body,
+                p0,
+                h,
+                [m.velocity.x, m.velocity.y, w.z],
+                mu.value,
+                &options,
+            )
+            .map_err(|e| format!("vehicles[{i}]: the trajectory to rest failed: {e}"))?;
+        let mut marks = Vec::new();
+        for wheel in MARK_WHEELS {
+            let path = model.wheel_path(&t, wheel);
+            let mut points = Vec::new();
+            let mut next = 0.5 * MARK_SPACING;
+            let mut arc = 0.0;
+            for seg in path.windows(2) {
+                let d = [seg[1][0] - seg[0][0], seg[1][1] - seg[0][1]];
+                let len = d[0].hypot(d[1]);
+                if len <= 0.0 {
+                    continue;
+                }
+                while next <= arc + len {
+                    let f = (next - arc) / len;
+                    let e = noisy(sigma);
+                    // Left normal of the segment: (−d_y, d_x)/|d|.
+                    let x = seg[0][0] + f * d[0] - e * d[1] / len;
+                    let y = seg[0][1] + f * d[1] + e * d[0] / len;
+                    points.push(Value::Array(vec![Value::Float(x), Value::Float(y)]));
+                    next += MARK_SPACING;
+                }
+                arc += len;
+            }
+            if points.len() < 2 {
+                continue;
+            }
+            marks.push(super::raw::RawMarks {
+                wheel: Some(super::WHEEL_NAMES[wheel].to_string()),
+                points: Some(points),
+                sigma: Some(Value::Float(MARK_SURVEY_SIGMA)),
+                model_sigma: None,
+            });
+        }
+        if !marks.is_empty() {
+            v.marks = Some(marks);
+            written += 1;
+        }
+    }
+    if let Some(d) = raw.description.as_mut() {
+        d.push_str(&format!(
+            " Tyre marks of the front wheels of {written} vehicle(s), a point every {MARK_SPACING} m (survey σ {MARK_SURVEY_SIGMA} m; {}).",
+            if opts.noise {
+                "with noise across the path at the survey and model σ in quadrature"
             } else {
                 "exact"
             }

@@ -50,10 +50,11 @@ pub struct ForwardArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     seed: u64,
     /// With --write-case: also write scene and recorder evidence computed from
-    /// the truth, a comma-separated list of runout, rotation, departure, edr, ees, rest
-    /// (docs/evidence.md); noisy when --noise > 0.
+    /// the truth, a comma-separated list of runout, rotation, departure, edr, ees, rest, marks
+    /// (docs/evidence.md); noisy when --noise > 0. May be repeated
+    /// (`--evidence rest --evidence marks`).
     #[arg(long, value_name = "KINDS")]
-    evidence: Option<String>,
+    evidence: Vec<String>,
     /// With --evidence: leave out the post-impact velocities, so the case rests on the evidence alone.
     #[arg(long)]
     evidence_only: bool,
@@ -146,6 +147,12 @@ fn evidence_arg(s: &str) -> Result<Vec<EvidenceKind>, ConfigError> {
         return Err(opt_err(
             "--evidence",
             "rest and runout describe the same path to rest (the fit would count it twice): expected one of them",
+        ));
+    }
+    if kinds.contains(&EvidenceKind::Marks) && !kinds.contains(&EvidenceKind::Rest) {
+        return Err(opt_err(
+            "--evidence",
+            "marks are predicted from the trajectory to rest, simulated only with a rest position: expected rest with marks",
         ));
     }
     if kinds.contains(&EvidenceKind::Rotation) && !kinds.contains(&EvidenceKind::Runout) {
@@ -241,7 +248,7 @@ impl Config {
                 format!("expected a grade as rise over run with |G| < 1, found {grade}"),
             ));
         }
-        let evidence = match evidence {
+        let evidence = match (!evidence.is_empty()).then(|| evidence.join(",")) {
             Some(e) => {
                 if write_case.is_none() {
                     return Err(opt_err(
@@ -432,6 +439,12 @@ pub fn run(args: ForwardArgs) -> ExitCode {
             case::synthetic::add_evidence(&mut raw, &collision, ev);
             if ev.kinds.contains(&EvidenceKind::Rest)
                 && let Err(e) = case::synthetic::add_rest(&mut raw, &case, &collision, ev)
+            {
+                say!("precrash: {e}");
+                return ExitCode::from(2);
+            }
+            if ev.kinds.contains(&EvidenceKind::Marks)
+                && let Err(e) = case::synthetic::add_marks(&mut raw, &case, &collision, ev)
             {
                 say!("precrash: {e}");
                 return ExitCode::from(2);

@@ -133,32 +133,76 @@ struct RestMaps {
     model: super::rest::RestModel,
     body: crate::physics::RigidBody,
     heading: f64,
-    last: RefCell<Option<([f64; 4], super::rest::RestJacobian)>>,
-    /// The last value-only evaluation.
-    last_value: RefCell<Option<([f64; 4], [f64; 3])>>,
+    /// The last evaluation with Jacobians: the rest pose and the mark
+    /// offsets of one set of runs, shared by all of the vehicle's rows.
+    last: RefCell<Option<([f64; 4], super::rest::Prediction)>>,
+    /// The last value-only evaluation (pose and mark offsets).
+    last_value: RefCell<Option<([f64; 4], Values)>>,
     /// Whether the straight-line stand-in replaces the trajectory
     /// ([`InnerMaps::with_stand_in`]).
     stand_in: bool,
 }
 
+use super::rest::Values;
+
 impl RestMaps {
-    /// Pose and Jacobian over `(v'_x, v'_y, ω'_z, μ)` at `input`, from the
-    /// last evaluation where it is the same point.
-    fn at(&self, input: [f64; 4]) -> super::rest::RestJacobian {
-        if let Some((x, r)) = &*self.last.borrow()
+    /// Pose, mark offsets and their Jacobians over `(v'_x, v'_y, ω'_z, μ)`
+    /// at `input`, from the last evaluation where it is the same point: a
+    /// vehicle's rest and mark rows share one set of runs. The stand-in
+    /// predicts the marks from its own straight path
+    /// ([`super::rest::RestModel::stand_in_prediction`]): the global scan
+    /// stays free of simulations.
+    fn at(&self, input: [f64; 4]) -> std::cell::Ref<'_, super::rest::Prediction> {
+        let fresh = matches!(&*self.last.borrow(), Some((x, _)) if *x == input);
+        if !fresh {
+            let r = if self.stand_in {
+                self.model
+                    .stand_in_prediction(&self.body, self.heading, input)
+            } else {
+                self.model.prediction(&self.body, self.heading, input)
+            };
+            *self.last.borrow_mut() = Some((input, r));
+        }
+        std::cell::Ref::map(self.last.borrow(), |l| {
+            &l.as_ref().expect("evaluated above").1
+        })
+    }
+
+    /// The values alone at `input`: from either cache where it is the same
+    /// point, else one real run (or the stand-in).
+    fn value_at<T>(&self, input: [f64; 4], read: impl Fn(&[f64; 3], &[Vec<f64>]) -> T) -> T {
+        if let Some((x, p)) = &*self.last.borrow()
             && *x == input
         {
-            return *r;
+            return read(&p.pose, &p.marks);
         }
-        let r = if self.stand_in {
-            self.model.straight_line(&self.body, self.heading, input)
+        if let Some((x, (pose, marks))) = &*self.last_value.borrow()
+            && *x == input
+        {
+            return read(pose, marks);
+        }
+        let v = if self.stand_in {
+            let p = self
+                .model
+                .stand_in_prediction(&self.body, self.heading, input);
+            (p.pose, p.marks)
         } else {
-            self.model
-                .pose_and_jacobian(&self.body, self.heading, input)
+            self.model.prediction_value(&self.body, self.heading, input)
         };
-        *self.last.borrow_mut() = Some((input, r));
-        r
+        let out = read(&v.0, &v.1);
+        *self.last_value.borrow_mut() = Some((input, v));
+        out
     }
+}
+
+/// Point `point` of mark `mark` in a vehicle's mark offsets; NaN where
+/// there is none.
+fn mark_of<T: Copy>(marks: &[Vec<T>], mark: usize, point: usize, nan: T) -> T {
+    marks
+        .get(mark)
+        .and_then(|p| p.get(point))
+        .copied()
+        .unwrap_or(nan)
 }
 
 const N: usize = 3 * 3 * 2 + 2 + 2 + 3 + 2;
@@ -284,27 +328,28 @@ impl InnerMaps {
     /// the inner block (the line search needs no gradient): for a rest
     /// pose one real run instead of the dual ones; `None` for an affine one.
     pub fn nonlinear_value(&self, o: Observable, measured: f64, q: &DVector<f64>) -> Option<f64> {
-        if let Observable::Rest { vehicle, axis } = o {
-            let r = self.rest[vehicle].as_ref()?;
+        let input = |vehicle: usize| {
             let m = &self.vehicles[vehicle];
-            let input = [&m.post[0], &m.post[1], &m.rates[2], &self.friction].map(|a| a.at(q));
-            if let Some((x, (pose, _))) = &*r.last.borrow()
-                && *x == input
-            {
-                return Some(super::problem::rest_prediction(*pose, axis, measured));
+            [&m.post[0], &m.post[1], &m.rates[2], &self.friction].map(|a| a.at(q))
+        };
+        match o {
+            Observable::Rest { vehicle, axis } => {
+                let r = self.rest[vehicle].as_ref()?;
+                return Some(r.value_at(input(vehicle), |pose, _| {
+                    super::problem::rest_prediction(*pose, axis, measured)
+                }));
             }
-            if let Some((x, pose)) = &*r.last_value.borrow()
-                && *x == input
-            {
-                return Some(super::problem::rest_prediction(*pose, axis, measured));
+            Observable::Mark {
+                vehicle,
+                mark,
+                point,
+            } => {
+                let r = self.rest[vehicle].as_ref()?;
+                return Some(r.value_at(input(vehicle), |_, marks| {
+                    mark_of(marks, mark, point, f64::NAN)
+                }));
             }
-            let pose = if r.stand_in {
-                r.model.straight_line(&r.body, r.heading, input).0
-            } else {
-                r.model.pose(&r.body, r.heading, input)
-            };
-            *r.last_value.borrow_mut() = Some((input, pose));
-            return Some(super::problem::rest_prediction(pose, axis, measured));
+            _ => {}
         }
         self.nonlinear(o, measured, q).map(|v| v.0)
     }
@@ -509,12 +554,35 @@ impl InnerMaps {
                 let m = &self.vehicles[vehicle];
                 let maps = [&m.post[0], &m.post[1], &m.rates[2], &self.friction];
                 let input = maps.map(|a| a.at(q));
-                let (pose, jac) = r.at(input);
-                let value = super::problem::rest_prediction(pose, axis, measured);
+                let p = r.at(input);
+                let value = super::problem::rest_prediction(p.pose, axis, measured);
+                let jac = p.pose_jacobian[axis];
                 let mut g = DVector::zeros(q.len());
                 for (k, a) in maps.iter().enumerate() {
-                    if jac[axis][k] != 0.0 {
-                        g.axpy(jac[axis][k], &a.g, 1.0);
+                    if jac[k] != 0.0 {
+                        g.axpy(jac[k], &a.g, 1.0);
+                    }
+                }
+                (value, g)
+            }
+            // A mark point's offset from its wheel's simulated path, from
+            // the same runs as the rest pose, chained alike.
+            Observable::Mark {
+                vehicle,
+                mark,
+                point,
+            } => {
+                let r = self.rest[vehicle].as_ref()?;
+                let m = &self.vehicles[vehicle];
+                let maps = [&m.post[0], &m.post[1], &m.rates[2], &self.friction];
+                let input = maps.map(|a| a.at(q));
+                let p = r.at(input);
+                let value = mark_of(&p.marks, mark, point, f64::NAN);
+                let jac = mark_of(&p.mark_jacobian, mark, point, [f64::NAN; 4]);
+                let mut g = DVector::zeros(q.len());
+                for (k, a) in maps.iter().enumerate() {
+                    if jac[k] != 0.0 {
+                        g.axpy(jac[k], &a.g, 1.0);
                     }
                 }
                 (value, g)

@@ -48,7 +48,7 @@ pub use outer::Counters;
 pub use problem::ParamKind;
 use problem::Problem;
 pub use profile::{Profile, Target};
-pub use rest::{RestModel, Road, rest_model};
+pub use rest::{Prediction, RestModel, Road, fit_options, mark_offset, rest_model};
 pub use result::{LineOfActionEstimate, Reconstruction, Status};
 pub use sensitivity::{SensitivityRow, SensitivityTable};
 pub use settings::Settings;

@@ -161,6 +161,19 @@ pub enum Observable {
         /// 0 x, 1 y, 2 heading.
         axis: usize,
     },
+    /// A surveyed point on a tyre mark of vehicle i: its signed offset (m,
+    /// positive to the left of the direction of travel) from the simulated
+    /// contact path of the mark's wheel (`docs/trajectory.md`, "Tyre
+    /// marks"), measured 0. Not affine: Gauss–Newton rows, from the same
+    /// runs as the rest pose.
+    Mark {
+        /// Vehicle index.
+        vehicle: usize,
+        /// Index into the vehicle's marks (`[[vehicles.marks]]`).
+        mark: usize,
+        /// Index into the mark's points.
+        point: usize,
+    },
 }
 
 impl Observable {
@@ -179,6 +192,7 @@ impl Observable {
                 | Observable::RatioOfCritical
                 | Observable::HorizontalSpeed { .. }
                 | Observable::Rest { .. }
+                | Observable::Mark { .. }
         )
     }
     /// The SI unit of the measured value ("–" for a pure number).
@@ -193,7 +207,7 @@ impl Observable {
             | Observable::RatioOfCritical
             | Observable::Theta
             | Observable::ThetaB => "–",
-            Observable::RunoutDistance { .. } => "m",
+            Observable::RunoutDistance { .. } | Observable::Mark { .. } => "m",
             Observable::RotationToRest { .. } | Observable::Departure { .. } => "rad",
             Observable::EnergyDissipated => "J",
             Observable::Rest { axis, .. } => {
@@ -583,10 +597,13 @@ impl Problem {
         // (`docs/trajectory.md`, "Starts from the inverted trajectories"),
         // which covers their branches, so the impulse stays Cartesian and
         // with the headings known nothing is left outer.
-        let scene = problem
-            .measurements
-            .iter()
-            .any(|m| !m.observable.is_affine() && !matches!(m.observable, Observable::Rest { .. }));
+        let scene = problem.measurements.iter().any(|m| {
+            !m.observable.is_affine()
+                && !matches!(
+                    m.observable,
+                    Observable::Rest { .. } | Observable::Mark { .. }
+                )
+        });
         Ok(if scene { problem.angular() } else { problem })
     }
 
@@ -961,6 +978,30 @@ impl Problem {
                         }),
                     );
                 }
+                // Each surveyed mark point: its offset from the wheel's
+                // simulated path, measured 0 (`docs/trajectory.md`, "Tyre
+                // marks"), survey and model σ in quadrature.
+                for (j, mark) in v.marks.iter().enumerate() {
+                    let wheel = crate::case::WHEEL_NAMES[mark.wheel];
+                    for q in 0..mark.points.len() {
+                        add(
+                            Observable::Mark {
+                                vehicle: i,
+                                mark: j,
+                                point: q,
+                            },
+                            &Measured {
+                                value: 0.0,
+                                sigma: mark.sigma.hypot(mark.model_sigma),
+                            },
+                            format!("{} mark {wheel} point {q}", v.label),
+                            format!("vehicles[{i}].marks[{j}].points[{q}]"),
+                            yaw.as_ref().map(|why| {
+                                format!("the trajectory to rest starts from the post-impact yaw rate, which this model does not predict here: {why}")
+                            }),
+                        );
+                    }
+                }
                 if yaw.is_none() {
                     rest_models[i] = Some(super::rest::RestModel {
                         chassis: v.chassis.expect("validated with [vehicles.rest]"),
@@ -970,6 +1011,7 @@ impl Problem {
                             .point_of_impact
                             .expect("validated with [vehicles.rest]"),
                         road: super::rest::Road::of(&case.scene),
+                        marks: v.marks.clone(),
                     });
                 }
             }
@@ -1544,7 +1586,24 @@ impl Problem {
     fn predict_rows(&self, s: &State, rows: Rows) -> DVector<f64> {
         let o = self.outcome(s);
         let closing = o.closing();
-        let poses: [std::cell::OnceCell<[f64; 3]>; 2] = Default::default();
+        // Per vehicle: the rest pose and the mark offsets of one run.
+        let poses: [std::cell::OnceCell<super::rest::Values>; 2] = Default::default();
+        let simulated = |vehicle: usize| {
+            poses[vehicle].get_or_init(|| {
+                let v = o.after[vehicle].motion.velocity;
+                let w = o.after[vehicle].rates[2].unwrap_or(f64::NAN);
+                let input = [v.x, v.y, w, s.road_friction];
+                let (body, h) = (&s.bodies[vehicle], s.headings[vehicle]);
+                match (rows, &self.rest_models[vehicle]) {
+                    (Rows::StandIn, Some(r)) => {
+                        let p = r.stand_in_prediction(body, h, input);
+                        (p.pose, p.marks)
+                    }
+                    (_, Some(r)) => r.prediction_value(body, h, input),
+                    (_, None) => ([f64::NAN; 3], Vec::new()),
+                }
+            })
+        };
         DVector::from_iterator(
             self.measurements.len(),
             self.measurements.iter().map(|m| match m.observable {
@@ -1619,19 +1678,18 @@ impl Problem {
                 // Assembled only where every post-impact rate is predicted.
                 Observable::EnergyDissipated => energy_balance(&o),
                 Observable::Rest { vehicle, axis } => {
-                    let v = o.after[vehicle].motion.velocity;
-                    let w = o.after[vehicle].rates[2].unwrap_or(f64::NAN);
-                    let input = [v.x, v.y, w, s.road_friction];
-                    let pose =
-                        poses[vehicle].get_or_init(|| match (rows, &self.rest_models[vehicle]) {
-                            (Rows::StandIn, Some(r)) => {
-                                r.straight_line(&s.bodies[vehicle], s.headings[vehicle], input)
-                                    .0
-                            }
-                            _ => self.rest_pose(s, vehicle, input),
-                        });
-                    rest_prediction(*pose, axis, m.value)
+                    rest_prediction(simulated(vehicle).0, axis, m.value)
                 }
+                Observable::Mark {
+                    vehicle,
+                    mark,
+                    point,
+                } => simulated(vehicle)
+                    .1
+                    .get(mark)
+                    .and_then(|p| p.get(point))
+                    .copied()
+                    .unwrap_or(f64::NAN),
             }),
         )
     }

@@ -13,7 +13,7 @@
 
 use num_dual::Dual64;
 
-use crate::case::{Chassis, Rest, Scene, Zone};
+use crate::case::{Chassis, Marks, Rest, Scene, Zone};
 use crate::physics::trajectory::{
     Options, PlanarState, Scalar, Surface, Trajectory, TrajectoryError, TrajectoryVehicle,
     WheelSchedule, simulate,
@@ -71,6 +71,9 @@ pub struct RestModel {
     pub point_of_impact: [f64; 2],
     /// The road besides its μ: grade and friction zones.
     pub road: Road,
+    /// The tyre marks surveyed for this vehicle (`docs/trajectory.md`,
+    /// "Tyre marks"): measurements of the same trajectory.
+    pub marks: Vec<Marks>,
 }
 
 /// The road of `[scene]` besides its fitted μ (`docs/trajectory.md`,
@@ -506,6 +509,246 @@ impl RestModel {
     }
 }
 
+/// The rest pose and the offsets of every surveyed mark point from the
+/// simulated contact path of its wheel, with their exact Jacobians over
+/// `(v'_x, v'_y, ω'_z, μ)` (`docs/trajectory.md`, "Tyre marks"): what one
+/// set of runs of a vehicle's trajectory predicts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    /// The rest pose (x, y in survey coordinates, heading not wrapped).
+    pub pose: [f64; 3],
+    /// Its Jacobian (rows x, y, heading).
+    pub pose_jacobian: [[f64; 4]; 3],
+    /// The signed offset (m, positive left of the direction of travel) of
+    /// point `p` of mark `j` at `marks[j][p]`.
+    pub marks: Vec<Vec<f64>>,
+    /// Their Jacobians, in the same order.
+    pub mark_jacobian: Vec<Vec<[f64; 4]>>,
+}
+
+/// A vehicle's rest pose and mark offsets, values only
+/// ([`RestModel::prediction_value`]).
+pub type Values = ([f64; 3], Vec<Vec<f64>>);
+
+/// The signed offset of the point `p` from the polyline `path` (m;
+/// `docs/trajectory.md`, (T18)–(T20)): the distance to the nearest point of
+/// the polyline, positive where `p` lies to the left of the direction of
+/// travel of the segment it is nearest to. Where the foot of the
+/// perpendicular falls inside a segment `A → B` the offset is
+/// `(B − A) × (p − A) / |B − A|` (T18); where the nearest point is a vertex
+/// (either end of the path, or the outside of a bend) it is the distance to
+/// that vertex with the sign of the cross product (T19), continuous with
+/// (T18) where the foot reaches the vertex. The nearest segment is chosen
+/// on the real parts; the offset is then evaluated in the scalar `D`, so a
+/// `Dual64` path carries its derivative (exact wherever the choice does not
+/// change). A path of one point is its own vertex; NaN for an empty one.
+pub fn mark_offset<D: Scalar>(path: &[[D; 2]], p: [f64; 2]) -> D {
+    let re = |q: &[D; 2]| [q[0].re(), q[1].re()];
+    let Some(first) = path.first() else {
+        return D::from(f64::NAN);
+    };
+    // (segment, t clamped, squared distance, direction); the first
+    // nearest kept on ties.
+    let mut best: Option<(usize, f64, f64, [f64; 2])> = None;
+    for k in 0..path.len().saturating_sub(1) {
+        let (a, b) = (re(&path[k]), re(&path[k + 1]));
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let l2 = d[0] * d[0] + d[1] * d[1];
+        if l2 <= 0.0 {
+            continue;
+        }
+        let t = (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0);
+        let e = [p[0] - a[0] - t * d[0], p[1] - a[1] - t * d[1]];
+        let dist2 = e[0] * e[0] + e[1] * e[1];
+        if best.is_none_or(|(_, _, b2, _)| dist2 < b2) {
+            best = Some((k, t, dist2, d));
+        }
+    }
+    let vertex = |q: &[D; 2], d: [f64; 2]| -> D {
+        // (T19): |p − V| with the side of the segment's direction.
+        let e = [D::from(p[0]) - q[0], D::from(p[1]) - q[1]];
+        let dist = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        if dist.re() == 0.0 {
+            return D::from(0.0);
+        }
+        let side = d[0] * e[1].re() - d[1] * e[0].re();
+        if side < 0.0 { -dist } else { dist }
+    };
+    match best {
+        None => vertex(first, [1.0, 0.0]),
+        Some((k, t, _, d)) if t <= 0.0 => vertex(&path[k], d),
+        Some((k, t, _, d)) if t >= 1.0 => vertex(&path[k + 1], d),
+        Some((k, _, _, _)) => {
+            // (T18).
+            let (a, b) = (path[k], path[k + 1]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let e = [D::from(p[0]) - a[0], D::from(p[1]) - a[1]];
+            (d[0] * e[1] - d[1] * e[0]) / (d[0] * d[0] + d[1] * d[1]).sqrt()
+        }
+    }
+}
+
+impl RestModel {
+    /// The contact point (survey coordinates) of the wheel at body-frame
+    /// position `r` of a vehicle whose CG is at `xy` (survey coordinates)
+    /// with heading `heading`: (T17), `xy + S R(ψ) r`, `S` the linear map
+    /// [`Road::to_survey`] (the body frame lies in the road plane).
+    pub fn contact<D: Scalar>(&self, xy: [D; 2], heading: D, r: [f64; 2]) -> [D; 2] {
+        let (c, s) = (heading.cos(), heading.sin());
+        let g = self
+            .road
+            .to_survey([c * r[0] - s * r[1], s * r[0] + c * r[1]]);
+        [xy[0] + g[0], xy[1] + g[1]]
+    }
+
+    /// The body-frame positions of the wheels (m): front left, front
+    /// right, rear left, rear right (`TrajectoryVehicle::wheel_positions`).
+    pub fn wheel_positions(&self) -> [[f64; 2]; 4] {
+        let c = &self.chassis;
+        let h = 0.5 * c.track;
+        let (a, b) = (c.cg_to_front_axle, c.wheelbase - c.cg_to_front_axle);
+        [[a, h], [a, -h], [-b, h], [-b, -h]]
+    }
+
+    /// The contact path (survey coordinates) of wheel `wheel` over the
+    /// poses kept in `t` ([`Options::keep_states`]).
+    pub fn wheel_path<D: Scalar>(&self, t: &Trajectory<D>, wheel: usize) -> Vec<[D; 2]> {
+        let r = self.wheel_positions()[wheel];
+        t.states
+            .iter()
+            .map(|s| self.contact(self.road.to_survey([s.x, s.y]), s.heading, r))
+            .collect()
+    }
+
+    /// Every mark point's offset from its wheel's path in `t`.
+    fn mark_offsets<D: Scalar>(&self, t: &Trajectory<D>) -> Vec<Vec<D>> {
+        let mut paths: [Option<Vec<[D; 2]>>; 4] = Default::default();
+        self.marks
+            .iter()
+            .map(|m| {
+                let path = paths[m.wheel].get_or_insert_with(|| self.wheel_path(t, m.wheel));
+                m.points.iter().map(|p| mark_offset(path, *p)).collect()
+            })
+            .collect()
+    }
+
+    /// [`fit_options`] keeping every pose where marks are measured.
+    fn prediction_options(&self) -> Options {
+        Options {
+            keep_states: !self.marks.is_empty(),
+            ..fit_options()
+        }
+    }
+
+    /// NaN in the shape of this model's marks.
+    fn nan_marks<T: Clone>(&self, nan: T) -> Vec<Vec<T>> {
+        self.marks
+            .iter()
+            .map(|m| vec![nan.clone(); m.points.len()])
+            .collect()
+    }
+
+    /// The rest pose and the mark offsets with their exact Jacobians over
+    /// `(v'_x, v'_y, ω'_z, μ)`: four `Dual64` runs, shared by the rest rows
+    /// and the mark rows (the pose is that of
+    /// [`Self::pose_and_jacobian`], the same runs). NaN where a run fails.
+    pub fn prediction(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> Prediction {
+        let p0 = self.start_position(body, h);
+        let options = self.prediction_options();
+        let mut out = Prediction {
+            pose: [f64::NAN; 3],
+            pose_jacobian: [[f64::NAN; 4]; 3],
+            marks: self.nan_marks(f64::NAN),
+            mark_jacobian: self.nan_marks([f64::NAN; 4]),
+        };
+        for k in 0..4 {
+            let d: [Dual64; 4] =
+                std::array::from_fn(|j| Dual64::new(input[j], if j == k { 1.0 } else { 0.0 }));
+            let Ok(t) = self.simulate_with(body, p0, h, [d[0], d[1], d[2]], d[3], &options) else {
+                return Prediction {
+                    pose_jacobian: [[f64::NAN; 4]; 3],
+                    mark_jacobian: self.nan_marks([f64::NAN; 4]),
+                    ..out
+                };
+            };
+            let [x, y] = self.road.to_survey([t.rest.x, t.rest.y]);
+            out.pose = [x.re, y.re, t.rest.heading.re];
+            out.pose_jacobian[0][k] = x.eps;
+            out.pose_jacobian[1][k] = y.eps;
+            out.pose_jacobian[2][k] = t.rest.heading.eps;
+            for (j, offsets) in self.mark_offsets(&t).into_iter().enumerate() {
+                for (q, o) in offsets.into_iter().enumerate() {
+                    out.marks[j][q] = o.re;
+                    out.mark_jacobian[j][q][k] = o.eps;
+                }
+            }
+        }
+        out
+    }
+
+    /// The values alone of [`Self::prediction`]: one real run (the rest
+    /// pose is [`Self::pose`]'s). NaN where the run fails.
+    pub fn prediction_value(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> Values {
+        let p0 = self.start_position(body, h);
+        let run = self.simulate_with(
+            body,
+            p0,
+            h,
+            [input[0], input[1], input[2]],
+            input[3],
+            &self.prediction_options(),
+        );
+        match run {
+            Ok(t) => {
+                let [x, y] = self.road.to_survey([t.rest.x, t.rest.y]);
+                ([x, y, t.rest.heading], self.mark_offsets(&t))
+            }
+            Err(_) => ([f64::NAN; 3], self.nan_marks(f64::NAN)),
+        }
+    }
+
+    /// The straight-line stand-in of [`Self::prediction`], for the global
+    /// scan: the rest pose of [`Self::straight_line`] and, for the marks,
+    /// each wheel's path taken as the one segment from its contact point at
+    /// separation to that at the stand-in's rest pose. A mark along a
+    /// curved path is only roughly matched by it; the stand-in ranks the
+    /// scan's grid, the local search and the answer use the trajectories.
+    /// Its Jacobian carries that of the stand-in's pose through (T17) and
+    /// (T18)–(T19) (one `Dual64` evaluation per input, no simulation).
+    pub fn stand_in_prediction(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> Prediction {
+        let (pose, jac) = self.straight_line(body, h, input);
+        let mut out = Prediction {
+            pose,
+            pose_jacobian: jac,
+            marks: self.nan_marks(f64::NAN),
+            mark_jacobian: self.nan_marks([f64::NAN; 4]),
+        };
+        if self.marks.is_empty() {
+            return out;
+        }
+        let p0 = self.road.to_survey(self.start_position(body, h));
+        let wheels = self.wheel_positions();
+        let columns: [[f64; 3]; 4] = std::array::from_fn(|k| std::array::from_fn(|a| jac[a][k]));
+        for (k, col) in columns.iter().enumerate() {
+            let end: [Dual64; 3] = std::array::from_fn(|a| Dual64::new(pose[a], col[a]));
+            let start = [Dual64::from(p0[0]), Dual64::from(p0[1])];
+            for (j, m) in self.marks.iter().enumerate() {
+                let r = wheels[m.wheel];
+                let path = [
+                    self.contact(start, Dual64::from(h), r),
+                    self.contact([end[0], end[1]], end[2], r),
+                ];
+                for (q, p) in m.points.iter().enumerate() {
+                    let o = mark_offset(&path, *p);
+                    out.marks[j][q] = o.re;
+                    out.mark_jacobian[j][q][k] = o.eps;
+                }
+            }
+        }
+        out
+    }
+}
+
 /// [`RestModel::inverse_start`]'s answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InverseStart {
@@ -542,5 +785,6 @@ pub fn rest_model(chassis: Chassis, point_of_impact: [f64; 2]) -> RestModel {
         },
         point_of_impact,
         road: Road::default(),
+        marks: Vec::new(),
     }
 }

@@ -8,10 +8,10 @@ use toml::Value;
 
 use super::{Validator, describe};
 use crate::case::diagnostics::clip;
-use crate::case::raw::{RawRest, RawScene, RawVehicle};
+use crate::case::raw::{RawMarks, RawRest, RawScene, RawVehicle};
 use crate::case::{
-    CaseError, Chassis, Measured, REST_MODEL_SIGMA_HEADING_DEG, REST_MODEL_SIGMA_POSITION, Rest,
-    Scene, ranges,
+    CaseError, Chassis, Marks, Measured, REST_MODEL_SIGMA_HEADING_DEG, REST_MODEL_SIGMA_POSITION,
+    Rest, Scene, WHEEL_NAMES, ranges,
 };
 use crate::physics::trajectory::{WheelMode, WheelState};
 use crate::units;
@@ -312,6 +312,83 @@ impl Validator<'_> {
         })
     }
 
+    /// One `[[vehicles.marks]]` table at `key` (`vehicles[i].marks[j]`):
+    /// the wheel by name, at least two finite points `[x, y]` (m, survey
+    /// coordinates), the survey σ (m, > 0) and the model's own σ (m, ≥ 0;
+    /// default `model_default`, the vehicle's rest-position model σ).
+    /// That a `[vehicles.rest]` goes with it is checked in
+    /// [`Self::rest_rules`].
+    pub(super) fn marks(
+        &self,
+        m: RawMarks,
+        key: &str,
+        model_default: f64,
+    ) -> Result<Marks, CaseError> {
+        let k = |s: &str| format!("{key}.{s}");
+        let names = WHEEL_NAMES.map(|n| format!("\"{n}\"")).join(", ");
+        let wheel = self.required(
+            m.wheel.as_ref(),
+            &k("wheel"),
+            &format!("the wheel that left the mark, one of {names}"),
+        )?;
+        let wheel = WHEEL_NAMES.iter().position(|n| n == wheel).ok_or_else(|| {
+            self.err(
+                &k("wheel"),
+                format!(
+                    "expected the wheel that left the mark, one of {names}; found {:?}",
+                    clip(wheel, 40)
+                ),
+            )
+        })?;
+        let expected =
+            "at least two points [x, y] in m (ground frame, survey coordinates) on the mark";
+        let raw = self.required(m.points.as_ref(), &k("points"), expected)?;
+        if raw.len() < 2 {
+            return Err(self.err(
+                &k("points"),
+                format!("expected {expected}, found {} point(s)", raw.len()),
+            ));
+        }
+        let mut points = Vec::with_capacity(raw.len());
+        for (j, p) in raw.iter().enumerate() {
+            let pk = format!("{}[{j}]", k("points"));
+            let Value::Array(a) = p else {
+                return Err(self.err(
+                    &pk,
+                    format!("expected a point [x, y] in m, found {}", describe(p)),
+                ));
+            };
+            let (xy, _) = self.vector(a, &pk, &[2], "a point [x, y] in m", "m")?;
+            for (c, x) in xy.iter().enumerate() {
+                self.range(*x, &format!("{pk}[{c}]"), &ranges::SCENE_COORDINATE)?;
+            }
+            points.push([xy[0], xy[1]]);
+        }
+        let what = "the survey σ of a mark point in m";
+        let sigma = self.required(m.sigma.as_ref(), &k("sigma"), &format!("{what} (> 0)"))?;
+        let sigma = self
+            .number_in(sigma, &k("sigma"), "m", &format!("{what} (> 0)"))?
+            .0;
+        let sigma = self.positive(sigma, &k("sigma"), what)?;
+        let model_sigma = match &m.model_sigma {
+            None => model_default,
+            Some(v) => {
+                let what = "the model-error σ of a mark point in m (≥ 0)";
+                let s = self.number_in(v, &k("model_sigma"), "m", what)?.0;
+                if s < 0.0 {
+                    return Err(self.err(&k("model_sigma"), format!("expected {what}, found {s}")));
+                }
+                s
+            }
+        };
+        Ok(Marks {
+            wheel,
+            points,
+            sigma,
+            model_sigma,
+        })
+    }
+
     /// `[scene]`.
     pub(super) fn scene(&self, s: RawScene) -> Result<Scene, CaseError> {
         let point_of_impact = s
@@ -411,6 +488,14 @@ impl Validator<'_> {
             }
         }
         for (i, v) in vehicles.iter().enumerate() {
+            if v.rest.is_none() && !v.marks.is_empty() {
+                return Err(self.err(
+                    &format!("vehicles[{i}].marks"),
+                    format!(
+                        "given without vehicles[{i}].rest: a tyre mark is predicted from the trajectory to rest, which is simulated only for a vehicle with a surveyed rest position; expected a [vehicles.rest] with the marks (docs/case-format.md, \"Tyre marks\")"
+                    ),
+                ));
+            }
             if v.rest.is_none() {
                 continue;
             }

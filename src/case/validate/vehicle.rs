@@ -46,6 +46,7 @@ impl Validator<'_> {
             ("cg_height", v.cg_height.is_some()),
             ("wheels", v.wheels.is_some()),
             ("rest", v.rest.is_some()),
+            ("marks", v.marks.is_some()),
         ];
         if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
             let why = match *key {
@@ -54,7 +55,9 @@ impl Validator<'_> {
                 }
                 "heading" => "a fixed object's orientation is its face's normal, [impact] normal",
                 "after" | "runout" | "departure" | "edr" | "ees" | "deformation_energy"
-                | "rest" => "a fixed object does not move; give the evidence on the vehicle",
+                | "rest" | "marks" => {
+                    "a fixed object does not move; give the evidence on the vehicle"
+                }
                 _ => "a fixed object is immovable: it has no mass, inertia or speed to give",
             };
             return Err(self.err(
@@ -74,6 +77,7 @@ impl Validator<'_> {
             contact_bounds: None,
             chassis: None,
             rest: None,
+            marks: Vec::new(),
             length: None,
             width: v
                 .width
@@ -262,6 +266,18 @@ impl Validator<'_> {
             Some(r) => Some(self.rest(r, &k("rest"))?),
             None => None,
         };
+        let marks = v
+            .marks
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(j, m)| {
+                let model = rest.map_or(crate::case::REST_MODEL_SIGMA_POSITION, |r| {
+                    r.model_sigma_position
+                });
+                self.marks(m, &format!("{}[{j}]", k("marks")), model)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let after = match v.after {
             Some(a) => Some(self.after(a, &k("after"))?),
             None => None,
@@ -353,6 +369,7 @@ impl Validator<'_> {
             contact_bounds,
             chassis,
             rest,
+            marks,
             length: v
                 .length
                 .map(|x| {

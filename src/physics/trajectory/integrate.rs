@@ -30,6 +30,11 @@ pub struct Options {
     pub slip_smoothing: f64,
     /// A path sample every this many steps; default 10 (every 50 ms).
     pub sample_every: usize,
+    /// Keep the pose after every step in the scalar of the run
+    /// ([`Trajectory::states`]): what a tyre mark's offset and its
+    /// derivatives are taken from (`docs/trajectory.md`, "Tyre marks");
+    /// default off.
+    pub keep_states: bool,
 }
 
 impl Default for Options {
@@ -41,6 +46,7 @@ impl Default for Options {
             slide_smoothing: 0.05,
             slip_smoothing: 1.0,
             sample_every: 10,
+            keep_states: false,
         }
     }
 }
@@ -137,6 +143,11 @@ pub struct Trajectory<D = f64> {
     /// Work done on the way: `½ m v₀² + ½ I ω₀² + grade = friction + rolling`
     /// at rest (T9).
     pub work: Work<D>,
+    /// With [`Options::keep_states`]: the pose at separation, after every
+    /// step and at rest (the last one is [`Trajectory::rest`]), in the
+    /// scalar of the run, so that their derivatives are carried; empty
+    /// otherwise.
+    pub states: Vec<Pose<D>>,
 }
 
 /// Simulate the motion of `vehicle` on `surface` from the separation state
@@ -189,13 +200,29 @@ pub fn simulate<D: Scalar>(
         zero,
     ];
     let mut path = vec![sample(0.0, &y)];
-    let finish = |y: &[D; N], time: D, stopped: bool, mut path: Vec<PathSample>| {
+    let pose = |y: &[D; N]| Pose {
+        x: y[0],
+        y: y[1],
+        heading: y[2],
+    };
+    let mut states = Vec::new();
+    if options.keep_states {
+        states.push(pose(&y));
+    }
+    let finish = |y: &[D; N],
+                  time: D,
+                  stopped: bool,
+                  mut path: Vec<PathSample>,
+                  mut states: Vec<Pose<D>>| {
         path.push(PathSample {
             t: time.re(),
             x: y[0].re(),
             y: y[1].re(),
             heading: y[2].re(),
         });
+        if options.keep_states {
+            states.push(pose(y));
+        }
         Trajectory {
             rest: Pose {
                 x: y[0],
@@ -210,6 +237,7 @@ pub fn simulate<D: Scalar>(
                 rolling: y[7],
                 grade: y[8],
             },
+            states,
         }
     };
     if !stop.q2(&y).re().is_finite() {
@@ -218,7 +246,7 @@ pub fn simulate<D: Scalar>(
     }
     if stop.g(&y).re() <= 0.0 {
         // (T12): already below the stop speed at separation: at rest there.
-        return Ok(finish(&y, zero, true, path));
+        return Ok(finish(&y, zero, true, path, states));
     }
 
     let mut switches: Vec<f64> = wheels
@@ -265,7 +293,7 @@ pub fn simulate<D: Scalar>(
             for k in 6..N {
                 rest[k] = ys[k] + f[k] * tail * 0.5;
             }
-            return Ok(finish(&rest, theta_d * h + t + tail, true, path));
+            return Ok(finish(&rest, theta_d * h + t + tail, true, path, states));
         }
         if y1.iter().any(|v| !v.re().is_finite()) {
             return Err(TrajectoryError::Diverged(t1));
@@ -273,11 +301,16 @@ pub fn simulate<D: Scalar>(
         y = y1;
         t = t1;
         n += 1;
+        if options.keep_states {
+            states.push(pose(&y));
+        }
         if n.is_multiple_of(options.sample_every) {
             path.push(sample(t, &y));
         }
     }
-    Ok(finish(&y, D::from(t), false, path))
+    // The last step's pose is already kept: the end is pushed again by
+    // `finish`, a zero-length last segment of the wheels' paths.
+    Ok(finish(&y, D::from(t), false, path, states))
 }
 
 fn sample<D: Scalar>(t: f64, y: &[D; N]) -> PathSample {
