@@ -35,6 +35,7 @@ mod search;
 mod seed_table1;
 mod shipped_cases;
 mod trajectory_model;
+mod tyre_marks;
 mod uncertainty;
 mod units;
 mod validate;
