@@ -463,7 +463,12 @@ mod tests {
         );
         let vehicle = keys_at(&["vehicles"]).unwrap();
         assert!(vehicle.contains(&"mass") && vehicle.contains(&"runout"));
-        assert_eq!(vehicle.len(), 22);
+        assert!(vehicle.contains(&"marks"));
+        assert_eq!(vehicle.len(), 23);
+        assert_eq!(
+            keys_at(&["vehicles", "marks"]),
+            Some(&["wheel", "points", "sigma", "model_sigma"][..])
+        );
         assert_eq!(keys_at(&["vehicles", "mass"]), None);
     }
 
