@@ -168,8 +168,22 @@ pub struct ScenePlan {
     pub point_of_impact: Option<[f64; 2]>,
     /// The vehicles with a measured rest pose.
     pub vehicles: Vec<SceneVehicle>,
+    /// The surveyed tyre-mark points of those vehicles
+    /// (`[[vehicles.marks]]`, `docs/trajectory.md`, "Tyre marks").
+    pub marks: Vec<SceneMark>,
     /// Extent and scale.
     pub layout: Layout,
+}
+
+/// One surveyed tyre mark drawn in the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneMark {
+    /// Vehicle index.
+    pub vehicle: usize,
+    /// The wheel (`case::WHEEL_NAMES`).
+    pub wheel: usize,
+    /// Its points (m, ground frame, survey coordinates).
+    pub points: Vec<[f64; 2]>,
 }
 
 /// The scale bar: a round length (m) about a sixth of the plot's width.
@@ -213,7 +227,7 @@ impl ScenePlan {
     pub fn height(&self) -> f64 {
         TOP + self.layout.plot_height
             + BOTTOM
-            + LEGEND_LINE * (2 + self.vehicles.len()) as f64
+            + LEGEND_LINE * (2 + self.vehicles.len() + usize::from(!self.marks.is_empty())) as f64
             + 8.0
     }
 }
@@ -232,7 +246,18 @@ pub fn plan(case: &Case, r: &Reconstruction) -> Option<ScenePlan> {
             outline: Outline::of(case, t.vehicle),
         })
         .collect();
-    Some(ScenePlan::new(case.scene.point_of_impact, vehicles))
+    let marks = vehicles
+        .iter()
+        .flat_map(|v| {
+            let i = v.record.vehicle;
+            case.vehicles[i].marks.iter().map(move |m| SceneMark {
+                vehicle: i,
+                wheel: m.wheel,
+                points: m.points.clone(),
+            })
+        })
+        .collect();
+    Some(ScenePlan::new(case.scene.point_of_impact, vehicles).with_marks(marks))
 }
 
 impl ScenePlan {
@@ -267,8 +292,34 @@ impl ScenePlan {
         Self {
             point_of_impact,
             vehicles,
+            marks: Vec::new(),
             layout: Layout::of(&pts),
         }
+    }
+
+    /// The same plan with the surveyed tyre marks drawn, its extent
+    /// widened to hold their points.
+    pub fn with_marks(self, marks: Vec<SceneMark>) -> Self {
+        let mut plan = Self::new(self.point_of_impact, self.vehicles);
+        if marks.is_empty() {
+            return plan;
+        }
+        let mut pts: Vec<[f64; 2]> = marks.iter().flat_map(|m| m.points.clone()).collect();
+        let lay = plan.layout;
+        pts.push([lay.x.0, lay.y.0]);
+        pts.push([lay.x.1, lay.y.1]);
+        pts.retain(|p| p[0].is_finite() && p[1].is_finite());
+        // The plan's own extent already has its margin: widen it only
+        // where a mark point lies outside it.
+        if marks
+            .iter()
+            .flat_map(|m| m.points.iter())
+            .any(|p| p[0] < lay.x.0 || p[0] > lay.x.1 || p[1] < lay.y.0 || p[1] > lay.y.1)
+        {
+            plan.layout = Layout::of(&pts);
+        }
+        plan.marks = marks;
+        plan
     }
 }
 
@@ -501,6 +552,23 @@ pub fn svg(plan: &ScenePlan) -> String {
             rest.0, rest.1
         );
     }
+    // Surveyed tyre-mark points: a small open square each, in the
+    // vehicle's colour, beside the simulated CG paths.
+    for m in &plan.marks {
+        let (colour, _) = figure::vehicle_colours(m.vehicle);
+        let c = hex(colour);
+        for p in &m.points {
+            let (x, y) = lay.to_px(p[0], p[1]);
+            let _ = writeln!(
+                s.o,
+                "<rect class=\"mark-point\" data-vehicle=\"{}\" data-wheel=\"{}\" x=\"{:.2}\" y=\"{:.2}\" width=\"5\" height=\"5\" fill=\"#ffffff\" stroke=\"{c}\" stroke-width=\"1.2\"/>",
+                m.vehicle + 1,
+                crate::case::WHEEL_NAMES[m.wheel],
+                x - 2.5,
+                y - 2.5
+            );
+        }
+    }
     // Vehicle numbers beside the measured rest, and O.
     for v in &plan.vehicles {
         let (colour, _) = figure::vehicle_colours(v.record.vehicle);
@@ -612,6 +680,27 @@ pub fn svg(plan: &ScenePlan) -> String {
         &ink,
         "dashed outline: at separation; filled outline: simulated rest pose; heavy edge: front; ● O: point of impact",
     );
+    if !plan.marks.is_empty() {
+        y += LEGEND_LINE;
+        let _ = writeln!(
+            s.o,
+            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"5\" height=\"5\" fill=\"#ffffff\" stroke=\"{ink}\" stroke-width=\"1.2\"/>",
+            x + 14.5,
+            y - 2.5
+        );
+        let wheels: Vec<String> = plan
+            .marks
+            .iter()
+            .map(|m| format!("{} {}", m.vehicle + 1, crate::case::WHEEL_NAMES[m.wheel]))
+            .collect();
+        s.text(
+            (x + 42.0, y),
+            13.0,
+            "start",
+            &ink,
+            &format!("surveyed tyre-mark points ({})", wheels.join(", ")),
+        );
+    }
     for v in &plan.vehicles {
         y += LEGEND_LINE;
         let (colour, fill) = figure::vehicle_colours(v.record.vehicle);
@@ -849,5 +938,29 @@ mod tests {
         ] {
             assert!(x > lay.x.0 && x < lay.x.1 && y > lay.y.0 && y < lay.y.1);
         }
+    }
+
+    /// Surveyed mark points: one open square each, at its pixel, inside
+    /// the widened extent (one point far beyond the path), and a legend
+    /// line naming the wheel.
+    #[test]
+    fn mark_points_are_drawn_inside_the_plot_with_a_legend() {
+        let points = vec![[3.0, 1.5], [4.0, 1.6], [30.0, -12.0]];
+        let plan = plan_of(record(true)).with_marks(vec![SceneMark {
+            vehicle: 0,
+            wheel: 1,
+            points: points.clone(),
+        }]);
+        let lay = plan.layout;
+        for p in &points {
+            assert!(p[0] > lay.x.0 && p[0] < lay.x.1 && p[1] > lay.y.0 && p[1] < lay.y.1);
+        }
+        let svg = svg(&plan);
+        assert_eq!(svg.matches("class=\"mark-point\"").count(), 3);
+        let t = tag(&svg, "<rect class=\"mark-point\"");
+        let (x, y) = lay.to_px(points[0][0], points[0][1]);
+        assert!((attr(t, "x") + 2.5 - x).abs() < 0.01 && (attr(t, "y") + 2.5 - y).abs() < 0.01);
+        assert!(svg.contains("surveyed tyre-mark points (1 front-right)"));
+        assert_eq!(plan_of(record(true)).with_marks(Vec::new()).marks.len(), 0);
     }
 }
