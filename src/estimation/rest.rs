@@ -655,21 +655,19 @@ impl RestModel {
     pub fn prediction(&self, body: &RigidBody, h: f64, input: [f64; 4]) -> Prediction {
         let p0 = self.start_position(body, h);
         let options = self.prediction_options();
-        let mut out = Prediction {
+        let failed = || Prediction {
             pose: [f64::NAN; 3],
             pose_jacobian: [[f64::NAN; 4]; 3],
             marks: self.nan_marks(f64::NAN),
             mark_jacobian: self.nan_marks([f64::NAN; 4]),
         };
+        let mut out = failed();
         for k in 0..4 {
             let d: [Dual64; 4] =
                 std::array::from_fn(|j| Dual64::new(input[j], if j == k { 1.0 } else { 0.0 }));
             let Ok(t) = self.simulate_with(body, p0, h, [d[0], d[1], d[2]], d[3], &options) else {
-                return Prediction {
-                    pose_jacobian: [[f64::NAN; 4]; 3],
-                    mark_jacobian: self.nan_marks([f64::NAN; 4]),
-                    ..out
-                };
+                // As `pose_and_jacobian`: all NaN where any run fails.
+                return failed();
             };
             let [x, y] = self.road.to_survey([t.rest.x, t.rest.y]);
             out.pose = [x.re, y.re, t.rest.heading.re];
