@@ -27,8 +27,13 @@ fn tmp(name: &str) -> PathBuf {
 /// `cases/forward-rest.toml`'s truth written with its post-impact
 /// velocities, rest poses and front-wheel marks (exact data) to `name`.
 fn written(name: &str) -> PathBuf {
+    written_with(name, &[])
+}
+
+/// [`written`] with `extra` arguments to `forward`.
+fn written_with(name: &str, extra: &[&str]) -> PathBuf {
     let out = tmp(name);
-    let o = run(&[
+    let mut args = vec![
         "forward",
         "cases/forward-rest.toml",
         "--write-case",
@@ -42,7 +47,9 @@ fn written(name: &str) -> PathBuf {
         "--evidence",
         "marks",
         "--force",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     out
 }
@@ -217,6 +224,29 @@ fn exact_marks_round_trip_recovers_the_truth() {
         "two marks each"
     );
     assert!(points > 40, "{points} points");
+    let r = reconstruct(&path);
+    assert_eq!(r["status"], "converged", "{r}");
+    assert!(r["chi2"].as_f64().unwrap() < 1e-8, "{}", r["chi2"]);
+    for (v, truth) in r["vehicles"].as_array().unwrap().iter().zip([20.0, 15.0]) {
+        let s = v["speed"]["value"].as_f64().unwrap();
+        assert!((s - truth).abs() < 1e-4, "{s} vs {truth}");
+    }
+}
+
+/// Rest poses and marks alone (`--evidence-only`, no post-impact
+/// velocities), exact: the marks give what rest poses alone lack (there
+/// the search ends at ITERATION LIMIT, docs/trajectory.md, "Status and
+/// speed"); converged on the truth (measured: χ² 1.4·10⁻²² on 68 dof,
+/// 2.4 s without profiles).
+#[test]
+fn rest_and_marks_alone_recover_the_truth() {
+    let path = written_with("alone.toml", &["--evidence-only"]);
+    let c = case::read(&path).unwrap();
+    assert!(
+        c.vehicles
+            .iter()
+            .all(|v| v.after.is_none() && !v.marks.is_empty())
+    );
     let r = reconstruct(&path);
     assert_eq!(r["status"], "converged", "{r}");
     assert!(r["chi2"].as_f64().unwrap() < 1e-8, "{}", r["chi2"]);
