@@ -331,6 +331,21 @@ fn bad_marks_are_refused_naming_file_and_key() {
         &o,
         &["vehicles[0].marks", "vehicles[0].rest", "without"],
     );
+    // forward: marks without rest poses.
+    let o = run(&[
+        "forward",
+        "cases/forward-rest.toml",
+        "--write-case",
+        tmp("marks-only.toml").to_str().unwrap(),
+        "--evidence",
+        "marks",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--evidence") && stderr.contains("rest with marks"),
+        "{stderr}"
+    );
 }
 
 /// A mark given to the wrong wheel: the van's front-left points labelled
