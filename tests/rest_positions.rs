@@ -371,6 +371,15 @@ fn rest_poses_alone_round_trip_recovers_the_truth() {
     );
     assert!(exact["impulse_elevation_deg"]["sigma"].is_null());
     assert!(exact["theta_b"]["sigma"].is_null());
+    // Nor a sensitivity column for |S|: the speeds and θ only.
+    let columns = exact["sensitivity"]["estimates"].as_array().unwrap();
+    assert_eq!(columns.len(), 3, "{columns:?}");
+    assert!(
+        !columns
+            .iter()
+            .any(|c| c.as_str().unwrap().contains("impulse")),
+        "{columns:?}"
+    );
     let noisy = rest_only("noisy", "0.05", "1");
     assert_eq!(noisy["status"], "converged", "{noisy}");
     for (v, truth) in noisy["vehicles"]

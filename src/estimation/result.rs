@@ -1200,6 +1200,14 @@ pub fn assemble(
     }
     names.push("θ".into());
     fns.push(Box::new(theta_fn));
+    // A quantity a nuisance moves (|S| where the binormal impulse is free)
+    // has no sensitivity either: its column would show the determined
+    // part's derivatives as if they were the whole.
+    let (names, fns): (Vec<String>, Vec<StateFn<'_>>) = names
+        .into_iter()
+        .zip(fns)
+        .filter(|(_, f)| lin.covariance.is_none() || lin.sigma_of(&state, f.as_ref()).is_some())
+        .unzip();
     let fn_refs: Vec<&dyn Fn(&State) -> f64> = fns.iter().map(|f| f.as_ref()).collect();
     let sensitivity = sensitivity::table(problem, &state, &lin, &names, &fn_refs);
     // Condition number above 50 of the column-scaled Jacobian: some
