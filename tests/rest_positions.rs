@@ -269,9 +269,10 @@ fn forward_refuses_rest_with_runout() {
 /// Writes `cases/forward-rest.toml`'s truth with its post-impact velocities
 /// and rest poses (noise σ `noise`, seed `seed`) and reconstructs it
 /// without profiles: the JSON answer.
-fn round_trip(name: &str, noise: &str, seed: &str) -> serde_json::Value {
+/// `extra`: more `forward` flags (`--evidence-only`: rest poses alone).
+fn round_trip(name: &str, noise: &str, seed: &str, extra: &[&str]) -> serde_json::Value {
     let out = tmp(&format!("round-trip-{name}"));
-    write_rest_case(&out, noise, seed, &[]);
+    write_rest_case(&out, noise, seed, extra);
     let o = run(&[
         "reconstruct",
         out.to_str().unwrap(),
@@ -289,7 +290,7 @@ fn round_trip(name: &str, noise: &str, seed: &str) -> serde_json::Value {
 /// `cases/slow/evidence-rest.toml`) both 95 % intervals hold the truth.
 #[test]
 fn rest_and_velocities_round_trip_recovers_the_truth() {
-    let exact = round_trip("exact", "0", "0");
+    let exact = round_trip("exact", "0", "0", &[]);
     assert_eq!(exact["status"], "converged", "{exact}");
     assert!(exact["chi2"].as_f64().unwrap() < 1e-8, "{}", exact["chi2"]);
     for (v, truth) in exact["vehicles"]
@@ -301,7 +302,7 @@ fn rest_and_velocities_round_trip_recovers_the_truth() {
         let s = v["speed"]["value"].as_f64().unwrap();
         assert!((s - truth).abs() < 1e-6, "{s} vs {truth}");
     }
-    let noisy = round_trip("noisy", "0.05", "1");
+    let noisy = round_trip("noisy", "0.05", "1", &[]);
     assert_eq!(noisy["status"], "converged", "{noisy}");
     for (v, truth) in noisy["vehicles"]
         .as_array()
@@ -316,21 +317,6 @@ fn rest_and_velocities_round_trip_recovers_the_truth() {
     }
 }
 
-/// `cases/forward-rest.toml`'s truth with only its rest poses (no
-/// velocities; noise as in [`round_trip`]), reconstructed without profiles.
-fn rest_only(name: &str, noise: &str, seed: &str) -> serde_json::Value {
-    let out = tmp(&format!("rest-only-{name}"));
-    write_rest_case(&out, noise, seed, &["--evidence-only"]);
-    let o = run(&[
-        "reconstruct",
-        out.to_str().unwrap(),
-        "--no-profile",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap()
-}
-
 /// Round trip from rest poses alone (issue 13): six rows (x, y and heading
 /// of two rest poses) for the two speeds and the impulse. Exact data give
 /// the truth (20 and 15 m/s) back to 10⁻⁴ m/s with χ² ≈ 0 — the search must
@@ -341,7 +327,7 @@ fn rest_only(name: &str, noise: &str, seed: &str) -> serde_json::Value {
 /// intervals hold the truth.
 #[test]
 fn rest_poses_alone_round_trip_recovers_the_truth() {
-    let exact = rest_only("exact", "0", "0");
+    let exact = round_trip("rest-only-exact", "0", "0", &["--evidence-only"]);
     assert_eq!(exact["status"], "converged", "{exact}");
     assert!(exact["chi2"].as_f64().unwrap() < 1e-6, "{}", exact["chi2"]);
     for (v, truth) in exact["vehicles"]
@@ -380,7 +366,7 @@ fn rest_poses_alone_round_trip_recovers_the_truth() {
             .any(|c| c.as_str().unwrap().contains("impulse")),
         "{columns:?}"
     );
-    let noisy = rest_only("noisy", "0.05", "1");
+    let noisy = round_trip("rest-only-noisy", "0.05", "1", &["--evidence-only"]);
     assert_eq!(noisy["status"], "converged", "{noisy}");
     for (v, truth) in noisy["vehicles"]
         .as_array()
