@@ -17,7 +17,7 @@ use clarabel::solver::{
 };
 use nalgebra::{DMatrix, DVector};
 
-use super::params::{InnerConstraint, Param};
+use super::params::{InnerConstraint, NEGLIGIBLE_COLUMN, Param, ParamKind};
 
 /// Outcome of one inner solve.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,6 +125,54 @@ fn well_conditioned(diag: impl Iterator<Item = f64>) -> bool {
         (lo.min(d.abs()), hi.max(d.abs()))
     });
     hi > 0.0 && lo.is_finite() && lo >= WELL_CONDITIONED * hi
+}
+
+/// The columns of the weighted design matrix (norms `norms`) that carry no
+/// information at their parameters' typical sizes ([`NEGLIGIBLE_COLUMN`],
+/// the rule of the uncertainty's identifiability, `docs/inverse.md`), each
+/// with the scale its unknown gets: the data leave such a direction free,
+/// so the QP takes it as free (its column zero) and the reference, the
+/// bounds and the rows place it, instead of fitting round-off (on rest poses
+/// alone, where nothing in plan view sees the binormal impulse, the
+/// "fitted" S_b was −113 kN·s; the energy SQP then crawled back for 40
+/// steps). Typical sizes come from `reference` (an impulse component's is
+/// the reference impulse's size); without one no column is judged.
+fn negligible_columns(
+    norms: &[f64],
+    bounds: &[Param],
+    reference: Option<&DVector<f64>>,
+) -> Vec<Option<f64>> {
+    let k = norms.len();
+    let Some(reference) = reference.filter(|r| r.len() == k && r.iter().all(|v| v.is_finite()))
+    else {
+        return vec![None; k];
+    };
+    let impulse = bounds
+        .iter()
+        .zip(reference.iter())
+        .filter(|(b, _)| matches!(b.kind, ParamKind::Impulse(_) | ParamKind::Magnitude))
+        .map(|(_, v)| v * v)
+        .sum::<f64>()
+        .sqrt();
+    let typical: Vec<f64> = bounds
+        .iter()
+        .zip(reference.iter())
+        .map(|(b, v)| b.kind.typical_size(*v, impulse))
+        .collect();
+    let widest = norms
+        .iter()
+        .zip(&typical)
+        .map(|(n, t)| n * t)
+        .filter(|w| w.is_finite())
+        .fold(0.0, f64::max);
+    norms
+        .iter()
+        .zip(&typical)
+        .map(|(n, t)| {
+            (widest > 0.0 && n.is_finite() && n * t < NEGLIGIBLE_COLUMN * widest)
+                .then(|| t / widest)
+        })
+        .collect()
 }
 
 /// Least squares `min ‖M x − r‖`: by Householder QR where `M` has full
@@ -321,18 +369,21 @@ pub fn solve(
     for (mut row, s) in m.row_iter_mut().zip(sigma.iter()) {
         row /= *s;
     }
+    let norms: Vec<f64> = (0..k).map(|j| m.column(j).norm()).collect();
+    let negligible = negligible_columns(&norms, bounds, reference);
     let scale: Vec<f64> = (0..k)
-        .map(|j| {
-            let n = m.column(j).norm();
-            if n > 0.0 && n.is_finite() {
-                1.0 / n
-            } else {
-                1.0
-            }
+        .map(|j| match negligible[j] {
+            Some(s) => s,
+            None if norms[j] > 0.0 && norms[j].is_finite() => 1.0 / norms[j],
+            None => 1.0,
         })
         .collect();
     for (j, s) in scale.iter().enumerate() {
-        m.column_mut(j).scale_mut(*s);
+        if negligible[j].is_some() {
+            m.column_mut(j).fill(0.0);
+        } else {
+            m.column_mut(j).scale_mut(*s);
+        }
     }
     let r = (y - c).component_div(sigma);
     let x_ref = match reference {
@@ -632,6 +683,40 @@ mod tests {
                 "case {case} ({n}×{k}): {x} vs {x_svd}"
             );
         }
+    }
+
+    /// A column that moves the residuals by less than a millionth of the
+    /// largest (both at their typical sizes) is no information: its unknown
+    /// stays at the reference instead of fitting the residual it cannot
+    /// explain (the exact least-squares value would be 0.3 / 1e-9 = 3e8);
+    /// just above the threshold it is fitted as before.
+    #[test]
+    fn a_negligible_column_leaves_its_unknown_at_the_reference() {
+        let speed = |i| Param {
+            kind: ParamKind::Speed(i),
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            scan: true,
+        };
+        let bounds = [speed(0), speed(1)];
+        let reference = DVector::from_vec(vec![10.0, 12.0]);
+        let y = DVector::from_vec(vec![9.0, 0.3]);
+        let s = DVector::from_element(2, 1.0);
+        let c = DVector::zeros(2);
+        // Typical sizes 10 and 12: column 2 at 1e-9 × 12 against 10.
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1e-9]);
+        let sol = solve(&a, &c, &y, &s, &bounds, &[], None, Some(&reference));
+        assert!(sol.ok);
+        assert!((sol.q[0] - 9.0).abs() < 1e-12, "{}", sol.q);
+        assert!((sol.q[1] - 12.0).abs() < 1e-9, "{}", sol.q);
+        // 1e-5 × 12 against 10: informative, fitted exactly (q = 0.3 / 1e-5).
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1e-5]);
+        let sol = solve(&a, &c, &y, &s, &bounds, &[], None, Some(&reference));
+        assert!((sol.q[1] - 3e4).abs() < 1e-6 * 3e4, "{}", sol.q);
+        // Without a reference no column is judged: the exact fit.
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1e-9]);
+        let sol = solve(&a, &c, &y, &s, &bounds, &[], None, None);
+        assert!((sol.q[1] - 3e8).abs() < 1e-3 * 3e8, "{}", sol.q);
     }
 
     /// The KKT solve by LU (regular) or SVD (singular: a free direction on

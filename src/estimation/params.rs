@@ -10,6 +10,13 @@ use nalgebra::DVector;
 
 use crate::physics::{Impulse, RigidBody};
 
+/// A Jacobian column below this fraction of the largest, both at their
+/// parameters' typical sizes ([`ParamKind::typical_size`]), is no
+/// information: moving the parameter by its own size changes the residuals
+/// by less than a millionth of what the most telling parameter's does
+/// (`docs/inverse.md`, "Identifiability").
+pub const NEGLIGIBLE_COLUMN: f64 = 1e-6;
+
 /// One scalar unknown of the fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum ParamKind {
@@ -53,6 +60,27 @@ pub enum ParamKind {
 }
 
 impl ParamKind {
+    /// The size over which this parameter's influence on the residuals is
+    /// judged (SI), given its own value `own` and the impulse magnitude
+    /// `impulse`: a speed, mass or other value its own magnitude (at least
+    /// 1), an angle a radian, a contact coordinate a metre, an impulse
+    /// component or |S| the impulse magnitude (a component near zero is
+    /// still a part of |S|), an angular impulse |S| over a metre.
+    pub fn typical_size(self, own: f64, impulse: f64) -> f64 {
+        let own = own.abs().max(1.0);
+        let impulse = impulse.abs().max(1.0);
+        match self {
+            ParamKind::Heading(_)
+            | ParamKind::Azimuth
+            | ParamKind::Elevation
+            | ParamKind::Normal
+            | ParamKind::Contact(..) => 1.0,
+            ParamKind::Magnitude | ParamKind::Impulse(_) => impulse,
+            ParamKind::AngularImpulse(..) => own.max(impulse),
+            _ => own,
+        }
+    }
+
     /// Factor from SI/radians to the unit people read, and that unit's name.
     pub fn display_unit(&self) -> (f64, &'static str) {
         match self {

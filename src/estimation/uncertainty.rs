@@ -10,6 +10,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::params::NEGLIGIBLE_COLUMN;
 use super::problem::{ParamKind, Problem, State};
 
 /// The linearisation at the optimum.
@@ -34,29 +35,10 @@ pub struct Linearization {
     pub jacobian: DMatrix<f64>,
 }
 
-/// A Jacobian column below this fraction of the largest, both at their
-/// parameters' typical sizes ([`typical_size`]), is no information: moving
-/// the parameter by its own size changes the residuals by less than a
-/// millionth of what the most telling parameter's does.
-const NEGLIGIBLE_COLUMN: f64 = 1e-6;
-
 /// The size over which a parameter's influence on the residuals is judged
-/// (SI): a speed, mass or other value its own magnitude (at least 1), an
-/// angle a radian, a contact coordinate a metre, an impulse component or
-/// |S| the impulse magnitude (a component near zero is still a part of
-/// |S|), an angular impulse |S| over a metre.
+/// ([`ParamKind::typical_size`]) at state `s`.
 fn typical_size(kind: ParamKind, s: &State) -> f64 {
-    let own = s.get(kind).abs().max(1.0);
-    let impulse = s.magnitude.abs().max(1.0);
-    match kind {
-        ParamKind::Heading(_) | ParamKind::Azimuth | ParamKind::Elevation | ParamKind::Normal => {
-            1.0
-        }
-        ParamKind::Contact(..) => 1.0,
-        ParamKind::Magnitude | ParamKind::Impulse(_) => impulse,
-        ParamKind::AngularImpulse(..) => own.max(impulse),
-        _ => own,
-    }
+    kind.typical_size(s.get(kind), s.magnitude)
 }
 
 /// Finite-difference step for a parameter.
