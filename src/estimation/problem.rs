@@ -278,6 +278,12 @@ pub enum ConstraintKind {
     /// Planar: the frictionless slip at the impulse's own restitution lies
     /// on side σ, `σ w_t⁰ ≤ 0`, which keeps the two rows above exact.
     SlipSide(f64),
+    /// The Cartesian impulse along the held azimuth φ
+    /// ([`Problem::held_azimuth`]): `S_t cos φ − S_n sin φ = 0`.
+    AzimuthHeld,
+    /// The Cartesian impulse on the held azimuth's side, not the opposite
+    /// one: `S_n cos φ + S_t sin φ ≥ 0`.
+    AzimuthSide,
     /// Planar: the friction cap between the vehicles, `±S_t ≤ μ S_n`
     /// (`[impact] friction`; the cone of the 3-D models is two rows in the plane).
     FrictionCap(f64),
@@ -347,6 +353,10 @@ pub struct Problem {
     /// Each vehicle's trajectory to rest, where its rest pose is measured
     /// (`docs/trajectory.md`, "Rest positions in the fit").
     pub rest_models: [Option<super::rest::RestModel>; 2],
+    /// The impulse azimuth φ held (rad) in the Cartesian form: two linear
+    /// rows of the inner block, `S_t cos φ − S_n sin φ = 0` and `S_n cos φ +
+    /// S_t sin φ ≥ 0` (a profile of θ = cot φ, [`Problem::with_fixed`]).
+    pub held_azimuth: Option<f64>,
 }
 
 /// A uniform input.
@@ -1387,6 +1397,7 @@ impl Problem {
             unpredicted_rotation,
             edr_positions,
             rest_models,
+            held_azimuth: None,
         })
     }
 
@@ -1414,6 +1425,11 @@ impl Problem {
     pub fn angular(&self) -> Problem {
         if !self.cartesian {
             return self.clone();
+        }
+        if let Some(phi) = self.held_azimuth {
+            let mut free = self.clone();
+            free.held_azimuth = None;
+            return free.angular().with_fixed(ParamKind::Azimuth, phi);
         }
         let mut p = self.clone();
         p.cartesian = false;
@@ -1458,6 +1474,12 @@ impl Problem {
     /// The same problem with parameter `kind` held at `value` (for profiles).
     pub fn with_fixed(&self, kind: ParamKind, value: f64) -> Problem {
         let mut p = self.clone();
+        if self.cartesian && kind == ParamKind::Azimuth {
+            // The direction is not an unknown of the Cartesian form: held
+            // by two rows of the inner block.
+            p.held_azimuth = Some(value);
+            return p;
+        }
         p.outer.retain(|q| q.kind != kind);
         p.inner.retain(|q| q.kind != kind);
         p.fixed.set(kind, value);
@@ -1796,6 +1818,9 @@ impl Problem {
             let planar = self.critical_rows(outer, &rows);
             rows.extend(planar);
         }
+        if let Some(phi) = self.held_azimuth {
+            rows.extend(self.held_azimuth_rows(phi));
+        }
         if let (Model::Planar, Some(mu)) = (self.model, self.friction) {
             let [(g, c)] = self.affine_map(outer, |s| {
                 let n = self.impulse_on_vehicle2(s);
@@ -1818,6 +1843,48 @@ impl Problem {
             }
         }
         rows
+    }
+
+    /// The rows holding the Cartesian impulse at azimuth `phi` (rad,
+    /// φ = atan2(S_t, S_n), [`State::set_impulse`]): on the half-line of
+    /// that direction in the n–t plane, S_b free.
+    fn held_azimuth_rows(&self, phi: f64) -> Vec<(ConstraintKind, InnerConstraint)> {
+        let k = self.inner.len();
+        let at = |a: usize| {
+            self.inner
+                .iter()
+                .position(|q| q.kind == ParamKind::Impulse(a))
+        };
+        let (Some(n), Some(t)) = (at(0), at(1)) else {
+            return vec![];
+        };
+        let (sin, cos) = phi.sin_cos();
+        let row = |gn: f64, gt: f64| {
+            let mut g = DVector::zeros(k);
+            g[n] = gn;
+            g[t] = gt;
+            g
+        };
+        vec![
+            (
+                ConstraintKind::AzimuthHeld,
+                InnerConstraint {
+                    name: format!("impulse azimuth φ = {:.4}°", phi.to_degrees()),
+                    g: row(-sin, cos),
+                    h: 0.0,
+                    equality: true,
+                },
+            ),
+            (
+                ConstraintKind::AzimuthSide,
+                InnerConstraint {
+                    name: format!("impulse on the side of φ = {:.4}°", phi.to_degrees()),
+                    g: row(-cos, -sin),
+                    h: 0.0,
+                    equality: false,
+                },
+            ),
+        ]
     }
 
     /// The rows that keep vehicle `i`'s fitted line of action within its
@@ -1997,6 +2064,15 @@ impl Problem {
                 sigma * ((1.0 - f) * w0 - wta)
             }
             ConstraintKind::SlipSide(sigma) => sigma * slip().1,
+            ConstraintKind::AzimuthHeld | ConstraintKind::AzimuthSide => {
+                let v = self.impulse_on_vehicle2(s);
+                let (sin, cos) = self.held_azimuth.unwrap_or(f64::NAN).sin_cos();
+                if kind == ConstraintKind::AzimuthHeld {
+                    v.y * cos - v.x * sin
+                } else {
+                    -(v.x * cos + v.y * sin)
+                }
+            }
             ConstraintKind::FrictionCap(side) => {
                 let v = self.impulse_on_vehicle2(s);
                 side * v.y - self.friction.unwrap_or(f64::INFINITY) * v.x

@@ -144,26 +144,20 @@ pub fn profile(
     sigma: Option<f64>,
     settings: &Settings,
 ) -> Option<Profile> {
-    if target == Target::Theta && problem.cartesian {
-        // θ = cot φ holds an angle: profile it in the angular
-        // parameterisation of the same problem, from the same optimum.
-        let angular = problem.angular();
-        let state = problem.state(&point.outer, point.inner.q.as_slice());
-        let (outer, inner) = angular.values(&state);
-        let mut at = point.clone();
-        at.outer = outer;
-        at.inner.q = nalgebra::DVector::from_vec(inner);
-        return profile(&angular, &at, target, sigma, settings);
-    }
     let kind = match target {
         Target::Param(k) => k,
         Target::Theta => ParamKind::Azimuth,
     };
-    let param = *problem
-        .outer
-        .iter()
-        .chain(&problem.inner)
-        .find(|p| p.kind == kind)?;
+    // θ = cot φ holds the azimuth, which the Cartesian form does not have
+    // as an unknown: there it is held by two rows of the inner block
+    // ([`Problem::with_fixed`]), so each point stays one exact inner solve
+    // (the angular form would make the direction an outer search); its
+    // range is the angular form's.
+    let param = if kind == ParamKind::Azimuth && problem.cartesian {
+        *problem.angular().param(kind)?
+    } else {
+        *problem.param(kind)?
+    };
     let state = problem.state(&point.outer, point.inner.q.as_slice());
     let v0 = state.get(kind);
     let range = (param.upper - param.lower).min(1e6 * (1.0 + v0.abs()));
@@ -279,4 +273,49 @@ pub fn profile(
             }
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case;
+    use crate::estimation::Settings;
+    use std::path::Path;
+
+    /// θ profiled in the Cartesian form (the azimuth held by two rows of the
+    /// inner block) against the same profile in the angular form (the
+    /// azimuth an outer unknown held out of the search, the way the profile
+    /// was computed before): two parameterisations of one problem give the
+    /// same interval, on shipped cases of both Cartesian models, one of them
+    /// through θ = ±∞.
+    #[test]
+    fn theta_held_by_rows_matches_the_angular_profile() {
+        let settings = Settings::default();
+        for name in [
+            "fixed-pole",
+            "fixed-barrier-edr",
+            "planar-oblique",
+            "planar-pole",
+        ] {
+            let path = format!("{}/cases/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(&path).unwrap();
+            let case = case::from_str(&text, Path::new(&path)).unwrap();
+            let problem = Problem::from_case(&case).unwrap();
+            assert!(problem.cartesian, "{name}");
+            let point = outer::search(&problem, &settings);
+            let rows = profile(&problem, &point, Target::Theta, None, &settings).unwrap();
+            let angular = problem.angular();
+            let state = problem.state(&point.outer, point.inner.q.as_slice());
+            let (outer, inner) = angular.values(&state);
+            let mut at = point.clone();
+            at.outer = outer;
+            at.inner.q = nalgebra::DVector::from_vec(inner);
+            let outer_form = profile(&angular, &at, Target::Theta, None, &settings).unwrap();
+            let (a, b) = (rows.interval.unwrap(), outer_form.interval.unwrap());
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-4 * (1.0 + x.abs().max(y.abs()));
+            assert!(close(a.0, b.0) && close(a.1, b.1), "{name}: {a:?} vs {b:?}");
+            assert_eq!(rows.through_infinity, outer_form.through_infinity, "{name}");
+            assert_eq!(rows.open, outer_form.open, "{name}");
+        }
+    }
 }
