@@ -113,6 +113,14 @@ struct OuterCost<'a> {
 /// own tolerance (a relative decrease of 10⁻⁹).
 const REST_GN_MOVED: f64 = 1e-9;
 
+/// The inner Gauss–Newton without the energy row stops after two
+/// consecutive steps that lower χ² by less than this fraction of `1 + χ²`:
+/// where the predictions are strongly curved (trajectories to rest) it
+/// converges linearly, and the remaining decrease moves each unknown by
+/// about `σ·√(Δχ²)`, a few 10⁻⁵ σ (`docs/inverse.md`, "The inner block
+/// with evidence").
+const STALL_DECREASE: f64 = 1e-9;
+
 /// Gauss–Newton steps of the inner block while the global scan ranks the grid.
 const SCREEN_GN_STEPS: usize = 6;
 
@@ -450,6 +458,8 @@ impl OuterCost<'_> {
         } else {
             40
         };
+        // Consecutive steps that lowered χ² by less than STALL_DECREASE.
+        let mut stalled = 0;
         for _ in 0..steps {
             rows.truncate(constraints.len());
             if energy {
@@ -517,6 +527,17 @@ impl OuterCost<'_> {
             a_lin = a2;
             c_lin = c2_lin;
             if moved <= self.gn_moved || (decrease <= 1e-15 * (1.0 + chi2) && moved <= 1e-11) {
+                break;
+            }
+            // Without the energy row χ² is the only thing a step improves:
+            // where it has stopped falling, the remaining steps of a
+            // linearly converging run only polish digits nobody reads.
+            stalled = if decrease <= STALL_DECREASE * (1.0 + chi2) {
+                stalled + 1
+            } else {
+                0
+            };
+            if !energy && stalled >= 2 {
                 break;
             }
         }
