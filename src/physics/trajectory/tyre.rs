@@ -51,7 +51,12 @@ pub(crate) fn force<D: Scalar>(
         WheelMode::Braked { share } => share,
     };
     // Wheel axes in the body frame: e_l along the wheel, e_t across it.
-    let (s, co) = state.steer().sin_cos();
+    // Straight wheels (most of them) skip the sine and cosine: this runs at
+    // every wheel of every RK4 stage.
+    let (s, co) = match state.steer() {
+        0.0 => (0.0, 1.0),
+        steer => steer.sin_cos(),
+    };
     let v_l = c[0] * co + c[1] * s;
     let v_t = -c[0] * s + c[1] * co;
     // (T3): the smooth sign of the rolling direction, so braking and rolling
@@ -73,7 +78,7 @@ pub(crate) fn force<D: Scalar>(
             // did not).
             -f_max * x.re().signum()
         } else {
-            -f_max * x.tanh()
+            -f_max * tanh(x)
         }
     } else {
         zero
@@ -84,9 +89,39 @@ pub(crate) fn force<D: Scalar>(
     }
 }
 
+/// tanh from one exponential: `sign(x) (1 − e)/(1 + e)` with `e =
+/// exp(−2|x|)` ≤ 1 (no overflow), exact in any scalar (the dual part is
+/// `1 − tanh²` by the arithmetic). num-dual's `tanh` is `sinh/cosh`, four
+/// real transcendentals a dual number; this is one, and the tyre force
+/// calls it at every wheel of every RK4 stage (a fifth of a rest fit's
+/// time). Its error is round-off of the quotient, ~10⁻¹⁶ absolute (tested).
+fn tanh<D: Scalar>(x: D) -> D {
+    let sign = if x.re() < 0.0 { -1.0 } else { 1.0 };
+    let e = (x * (-2.0 * sign)).exp();
+    (D::from(1.0) - e) / (D::from(1.0) + e) * sign
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-exponential tanh against the library's, in value and (in
+    /// `Dual64`) derivative 1 − tanh², over the range the force uses.
+    #[test]
+    fn tanh_matches_the_library() {
+        use num_dual::Dual64;
+        for k in -400..=400 {
+            let x = k as f64 * 0.05 + 1e-3;
+            let t = tanh(x);
+            assert!((t - x.tanh()).abs() <= 4e-16, "{x}: {t} vs {}", x.tanh());
+            let d = tanh(Dual64::new(x, 1.0));
+            assert!((d.re - x.tanh()).abs() <= 4e-16, "{x}");
+            let slope = 1.0 - x.tanh() * x.tanh();
+            assert!((d.eps - slope).abs() <= 1e-15, "{x}: {} vs {slope}", d.eps);
+        }
+        assert_eq!(tanh(0.0f64), 0.0);
+        assert!((tanh(1e-10f64) - 1e-10).abs() < 1e-16);
+    }
 
     const EPS: Smoothing = Smoothing {
         slide: 1e-9,
