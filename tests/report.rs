@@ -14,6 +14,7 @@ use std::sync::OnceLock;
 
 use precrash::case;
 use precrash::estimation::{Settings, reconstruct};
+use precrash::internals::outer;
 use precrash::internals::problem::Problem;
 use precrash::report::profile::{self, End, ProfileSettings};
 
@@ -334,7 +335,14 @@ fn profile_agrees_with_the_linearised_sigma_on_table1() {
     let settings = Settings::default();
     let r = reconstruct(&c, &settings).unwrap();
     let problem = Problem::from_case(&c).unwrap();
-    let p = profile::theta_profile(&problem, &r, &settings, &ProfileSettings::default());
+    let search = outer::search(&problem, &settings);
+    let p = profile::theta_profile(
+        &problem,
+        &r,
+        &search,
+        &settings,
+        &ProfileSettings::default(),
+    );
     let (theta, sigma) = (r.theta.value, r.theta.sigma.unwrap());
     assert_eq!(p.local.len(), 33);
     assert!(p.local.iter().all(|q| q.excluded.is_none()));
@@ -391,6 +399,7 @@ fn profile_is_the_same_on_one_and_two_threads() {
     let settings = Settings::default();
     let r = reconstruct(&c, &settings).unwrap();
     let problem = Problem::from_case(&c).unwrap();
+    let search = outer::search(&problem, &settings);
     let ps = ProfileSettings {
         local_half_width_sigma: 3.0,
         local_points: 5,
@@ -401,7 +410,7 @@ fn profile_is_the_same_on_one_and_two_threads() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| profile::theta_profile(&problem, &r, &settings, &ps))
+            .install(|| profile::theta_profile(&problem, &r, &search, &settings, &ps))
     };
     let (one, two) = (on(1), on(2));
     assert_eq!(one.local.len(), 5);

@@ -96,12 +96,36 @@ pub fn reconstruct_with(
     settings: &Settings,
     u: &Uncertainty,
 ) -> Result<Reconstruction, CaseError> {
+    reconstruct_parts(case, settings, u).map(|(r, _, _)| r)
+}
+
+/// [`reconstruct_with`], with the problem and the search's optimum it
+/// assembled the answer from (the report goes on from them instead of
+/// searching again).
+pub(crate) fn reconstruct_parts(
+    case: &Case,
+    settings: &Settings,
+    u: &Uncertainty,
+) -> Result<(Reconstruction, Problem, outer::Search), CaseError> {
     let problem = Problem::from_case(case)?;
     let search = outer::search(&problem, settings);
-    let mut r = result::assemble(case, &problem, &search, settings);
+    let r = analyse(case, &problem, &search, settings, u);
+    Ok((r, problem, search))
+}
+
+/// The answer of `problem` at the optimum `search`, with the uncertainty
+/// analyses `u` asks for.
+fn analyse(
+    case: &Case,
+    problem: &Problem,
+    search: &outer::Search,
+    settings: &Settings,
+    u: &Uncertainty,
+) -> Reconstruction {
+    let mut r = result::assemble(case, problem, search, settings);
     // Intervals only mean something where the unknowns are determined.
     if matches!(r.status, Status::NotIdentifiable | Status::Infeasible) {
-        return Ok(r);
+        return r;
     }
     // A speed limited by a bound has no ± : its profile range is the answer,
     // so the profiles run whether asked for or not.
@@ -135,7 +159,7 @@ pub fn reconstruct_with(
         }
         let mut open_speeds: Vec<(usize, result::Interval)> = Vec::new();
         for (t, sigma) in targets {
-            if let Some(p) = profile::profile(&problem, &search, t, sigma, settings) {
+            if let Some(p) = profile::profile(problem, search, t, sigma, settings) {
                 if let Some((lo, hi)) = p.interval {
                     let iv = result::Interval {
                         lo,
@@ -214,7 +238,7 @@ pub fn reconstruct_with(
         let point = problem.state(&search.outer, search.inner.q.as_slice());
         let noop = || {};
         let progress: &(dyn Fn() + Sync) = u.progress.unwrap_or(&noop);
-        let mc = montecarlo::run(&problem, settings, &search.outer, &point, n, seed, progress);
+        let mc = montecarlo::run(problem, settings, &search.outer, &point, n, seed, progress);
         let put = |e: &mut result::Estimate, c: usize| {
             if let Some(q) = mc.percentiles[c] {
                 e.intervals.push(result::Interval {
@@ -235,5 +259,5 @@ pub fn reconstruct_with(
         put(&mut r.theta_b, 6);
         r.monte_carlo = Some(mc);
     }
-    Ok(r)
+    r
 }

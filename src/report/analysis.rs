@@ -5,7 +5,7 @@
 
 use crate::case::{Case, CaseError};
 use crate::estimation::model::Outcome;
-use crate::estimation::outer::{self, Search};
+use crate::estimation::outer::Search;
 use crate::estimation::problem::Problem;
 use crate::estimation::{self, Reconstruction, Settings, Uncertainty};
 use crate::protocol::{self, validate};
@@ -79,10 +79,10 @@ pub fn analyse(case: &Case, options: &Options<'_>) -> Result<Analysis, CaseError
         progress: options.progress,
     };
     let settings = &options.settings;
-    let result = estimation::reconstruct_with(case, settings, &u)?;
-    let problem = Problem::from_case(case)?;
-    let search = outer::search(&problem, settings);
-    let profile = profile::theta_profile(&problem, &result, settings, &options.profile);
+    // The reconstruction's own problem and optimum: the report goes on from
+    // them (no second search).
+    let (result, problem, search) = estimation::reconstruct_parts(case, settings, &u)?;
+    let profile = profile::theta_profile(&problem, &result, &search, settings, &options.profile);
     let protocol = protocol::from_case(case, case.protocol.restitution)
         .map(|run| validate::validate(&run, &outlines(case)))
         .map_err(|e| e.to_string());

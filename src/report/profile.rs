@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::estimation::audit;
 use crate::estimation::outer;
-use crate::estimation::problem::{ParamKind, Problem};
+use crate::estimation::problem::{ParamKind, Problem, State};
 use crate::estimation::result::{Reconstruction, Status};
 use crate::estimation::settings::Settings;
 
@@ -131,11 +131,16 @@ impl Profile {
     }
 }
 
-/// A copy of `problem` with the impulse azimuth fixed at `phi` (rad): the
-/// azimuth leaves the outer unknowns and takes the value `phi`. Where it is
-/// the only outer unknown it stays one, with both bounds at `phi`, so the
+/// A copy of `problem` with the impulse azimuth fixed at `phi` (rad). In
+/// the Cartesian form two linear rows of the inner block hold it
+/// ([`Problem::with_fixed`], `docs/inverse.md`); in the angular form the
+/// azimuth leaves the outer unknowns and takes the value `phi`, and where it
+/// is the only outer unknown it stays one, with both bounds at `phi`, so the
 /// search keeps a dimension to work in.
 pub fn with_azimuth(problem: &Problem, phi: f64) -> Problem {
+    if problem.cartesian {
+        return problem.with_fixed(ParamKind::Azimuth, phi);
+    }
     let mut p = problem.clone();
     p.fixed.set(ParamKind::Azimuth, phi);
     if let Some(i) = p.outer.iter().position(|q| q.kind == ParamKind::Azimuth) {
@@ -149,20 +154,30 @@ pub fn with_azimuth(problem: &Problem, phi: f64) -> Problem {
     p
 }
 
+/// Where a local refit starts: the reconstruction's outer values by kind
+/// and its full state (the inner block's warm start where trajectories are
+/// simulated, the direction of an angular cross-check).
+pub struct Start<'a> {
+    /// The reconstruction's outer values, by kind.
+    pub outer: &'a [(ParamKind, f64)],
+    /// The reconstruction's state.
+    pub state: &'a State,
+}
+
 /// The refit with the azimuth fixed at `phi` (rad): the library's search
 /// over every other unknown, its answer audited like a reconstruction's
 /// (`estimation::audit`). Only χ² and the speeds are needed, so no
 /// covariance or sensitivity is assembled.
 ///
-/// With `start` (the reconstruction's outer values, by kind), the refit is a
-/// local refinement from there (the local window, near θ̂); without, a
-/// global search on a coarser grid (the global profile over φ).
+/// With `start`, the refit is a local refinement from the reconstruction
+/// (the local window, near θ̂); without, a global search on a coarser grid
+/// (the global profile over φ).
 pub fn point(
     problem: &Problem,
     settings: &Settings,
     phi: f64,
     chi2_min: f64,
-    start: Option<&[(ParamKind, f64)]>,
+    start: Option<&Start>,
 ) -> ProfilePoint {
     let p = with_azimuth(problem, phi);
     let search = match start {
@@ -172,13 +187,16 @@ pub fn point(
                 .iter()
                 .map(|q| {
                     start
+                        .outer
                         .iter()
                         .find(|(k, _)| *k == q.kind)
                         .map_or(p.fixed.get(q.kind), |(_, v)| *v)
                         .clamp(q.lower, q.upper)
                 })
                 .collect();
-            outer::refine(&p, settings, &at)
+            let mut near = *start.state;
+            near.set(ParamKind::Azimuth, phi);
+            outer::refine_near(&p, settings, &at, &near)
         }
         None => {
             // The global view needs the shape of the curve, not digits: a
@@ -257,33 +275,33 @@ fn walk(points: &[ProfilePoint], from: usize, step: isize, delta: f64) -> End {
     }
 }
 
-/// The profile of `problem` around its reconstruction `r`.
+/// The profile of `problem` around its reconstruction `r`, whose optimum
+/// is `search`.
 pub fn theta_profile(
     problem: &Problem,
     r: &Reconstruction,
+    search: &outer::Search,
     settings: &Settings,
     ps: &ProfileSettings,
 ) -> Profile {
-    // The profile holds φ: the direction must be an unknown of its own.
-    let angular = problem.angular();
-    let problem = &angular;
+    // The profile holds φ ([`with_azimuth`]): by two rows of the inner
+    // block in the Cartesian form, out of the outer unknowns in the angular
+    // one.
     let chi2_min = r.chi2;
     let theta_hat = r.theta.value;
     let sigma_theta = r.theta.sigma.filter(|s| s.is_finite() && *s > 0.0);
-    // The reconstruction's outer values: the local points refine from there.
-    let start: Vec<(ParamKind, f64)> = problem
+    // The reconstruction's optimum: the local points refine from there.
+    let outer_values: Vec<(ParamKind, f64)> = problem
         .outer
         .iter()
-        .map(|q| {
-            let v = match q.kind {
-                ParamKind::Heading(i) => r.vehicles[i].heading.value,
-                ParamKind::Azimuth => r.azimuth.value,
-                ParamKind::Elevation => r.elevation.value,
-                k => problem.fixed.get(k),
-            };
-            (q.kind, v)
-        })
+        .map(|q| q.kind)
+        .zip(search.outer.iter().copied())
         .collect();
+    let state = problem.state(&search.outer, search.inner.q.as_slice());
+    let start = Start {
+        outer: &outer_values,
+        state: &state,
+    };
     let fit = |phi: f64| point(problem, settings, phi, chi2_min, Some(&start));
 
     let (local_thetas, local_note) = match sigma_theta {
