@@ -135,8 +135,11 @@ fn well_conditioned(diag: impl Iterator<Item = f64>) -> bool {
 /// bounds and the rows place it, instead of fitting round-off (on rest poses
 /// alone, where nothing in plan view sees the binormal impulse, the
 /// "fitted" S_b was −113 kN·s; the energy SQP then crawled back for 40
-/// steps). Typical sizes come from `reference` (an impulse component's is
-/// the reference impulse's size); without one no column is judged.
+/// steps). A column is judged against the unknowns of its own kind only
+/// (impulse components against each other, speeds against speeds): the
+/// reference's impulse can be far from the answer's (a nominal closing speed
+/// near zero), so an impulse is never judged against a speed. Typical sizes
+/// come from `reference`; without one no column is judged.
 fn negligible_columns(
     norms: &[f64],
     bounds: &[Param],
@@ -154,23 +157,38 @@ fn negligible_columns(
         .map(|(_, v)| v * v)
         .sum::<f64>()
         .sqrt();
-    let typical: Vec<f64> = bounds
+    // The family a column is judged within.
+    let family = |kind: ParamKind| -> Option<u8> {
+        match kind {
+            ParamKind::Impulse(_) | ParamKind::Magnitude => Some(0),
+            ParamKind::Speed(_) => Some(1),
+            _ => None,
+        }
+    };
+    let weight: Vec<f64> = bounds
         .iter()
         .zip(reference.iter())
-        .map(|(b, v)| b.kind.typical_size(*v, impulse))
+        .zip(norms)
+        .map(|((b, v), n)| n * b.kind.typical_size(*v, impulse))
         .collect();
-    let widest = norms
+    // A free unknown's scaled value at its typical size is the largest
+    // column's effect at its own (the metric of the minimiser nearest the
+    // reference).
+    let largest = weight
         .iter()
-        .zip(&typical)
-        .map(|(n, t)| n * t)
         .filter(|w| w.is_finite())
-        .fold(0.0, f64::max);
-    norms
-        .iter()
-        .zip(&typical)
-        .map(|(n, t)| {
-            (widest > 0.0 && n.is_finite() && n * t < NEGLIGIBLE_COLUMN * widest)
-                .then(|| t / widest)
+        .fold(0.0f64, |a, w| a.max(*w));
+    (0..k)
+        .map(|j| {
+            let f = family(bounds[j].kind)?;
+            let widest = (0..k)
+                .filter(|&i| family(bounds[i].kind) == Some(f))
+                .map(|i| weight[i])
+                .filter(|w| w.is_finite())
+                .fold(0.0, f64::max);
+            let t = bounds[j].kind.typical_size(reference[j], impulse);
+            (widest > 0.0 && weight[j].is_finite() && weight[j] < NEGLIGIBLE_COLUMN * widest)
+                .then(|| t / largest)
         })
         .collect()
 }
@@ -717,6 +735,26 @@ mod tests {
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1e-9]);
         let sol = solve(&a, &c, &y, &s, &bounds, &[], None, None);
         assert!((sol.q[1] - 3e8).abs() < 1e-3 * 3e8, "{}", sol.q);
+        // An impulse is judged against impulses only: heavy vehicles with
+        // precise velocities make a speed's column 10⁹ times an impulse
+        // component's (at a nominal |S| of 1 N·s), and the impulse is still
+        // fitted (q = 0.3 / 1e-9); its binormal part, 10⁻⁹ of the normal
+        // one, is not (it stays at the reference 0).
+        let impulse = |a| Param {
+            kind: ParamKind::Impulse(a),
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            scan: true,
+        };
+        let bounds = [speed(0), impulse(0), impulse(2)];
+        let reference = DVector::from_vec(vec![10.0, 1.0, 0.0]);
+        let a = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 1e-9, 1e-18]);
+        let y = DVector::from_vec(vec![9.0, 0.3, 0.3]);
+        let s = DVector::from_element(3, 1.0);
+        let c = DVector::zeros(3);
+        let sol = solve(&a, &c, &y, &s, &bounds, &[], None, Some(&reference));
+        assert!((sol.q[1] - 3e8).abs() < 1e-6 * 3e8, "{}", sol.q);
+        assert!(sol.q[2].abs() < 1e-6, "{}", sol.q);
     }
 
     /// The KKT solve by LU (regular) or SVD (singular: a free direction on
