@@ -85,7 +85,8 @@ struct OuterCost<'a> {
     qp_solves: Cell<usize>,
     /// The global scan only ranks the grid: there the energy constraint is
     /// a penalty instead of its SQP, and Gauss–Newton stops after
-    /// [`SCREEN_GN_STEPS`] steps. The local runs and the answer are exact.
+    /// `Settings::screen_inner_steps` steps. The local runs and the answer
+    /// are exact.
     screening: Cell<bool>,
     /// The rest poses predicted by the straight-line stand-in instead of
     /// the trajectories, in the inner solves and the residuals: the first
@@ -94,9 +95,16 @@ struct OuterCost<'a> {
     /// Its χ² is not the problem's, so no answer is taken from it.
     stand_in: Cell<bool>,
     /// Gauss–Newton of the inner block stops when a step moves no inner
-    /// parameter by more than this, relative to `1 + |q|`: 10⁻¹³, and
-    /// [`REST_GN_MOVED`] where rest poses are measured.
+    /// parameter by more than this, relative to `1 + |q|`
+    /// (`Settings::inner_step_tolerance`, or its rest variant where rest
+    /// poses are measured).
     gn_moved: f64,
+    /// The inner Gauss–Newton's limits (`Settings`): steps, steps while
+    /// screening, the stall rule's χ² decrease, cold rest starts run.
+    gn_steps: usize,
+    screen_steps: usize,
+    stall_decrease: f64,
+    rest_starts: usize,
     /// The lowest exact χ² evaluated inside the box, with its inner
     /// solution: the inner block is warm-started, so where it has more than
     /// one local minimum a second solve at the same outer point can land in
@@ -106,27 +114,6 @@ struct OuterCost<'a> {
     /// points of this search.
     inversions: Inversions,
 }
-
-/// The inner Gauss–Newton's step tolerance where rest poses are measured:
-/// every step simulates the trajectories (eight runs in dual numbers), and
-/// a relative step of 10⁻⁹ moves χ² by far less than the outer search's
-/// own tolerance (a relative decrease of 10⁻⁹).
-const REST_GN_MOVED: f64 = 1e-9;
-
-/// The inner Gauss–Newton without the energy row stops after two
-/// consecutive steps that lower χ² by less than this fraction of `1 + χ²`:
-/// where the predictions are strongly curved (trajectories to rest) it
-/// converges linearly, and the remaining decrease moves each unknown by
-/// about `σ·√(Δχ²)`, a few 10⁻⁵ σ (`docs/inverse.md`, "The inner block
-/// with evidence").
-const STALL_DECREASE: f64 = 1e-9;
-
-/// Gauss–Newton steps of the inner block while the global scan ranks the grid.
-const SCREEN_GN_STEPS: usize = 6;
-
-/// Cold starts of the inner block from inverted trajectories that are run
-/// to their minimum (the best by the start QP's χ²; `gauss_newton_from`).
-const REST_STARTS: usize = 3;
 
 impl OuterCost<'_> {
     /// Outer parameters for unit coordinates `u`: clamped into the box and,
@@ -405,7 +392,7 @@ impl OuterCost<'_> {
                     .collect();
                 starts.sort_by(|x, y| x.chi2.total_cmp(&y.chi2));
                 let mut best: Option<InnerSolution> = None;
-                for s in starts.into_iter().take(REST_STARTS) {
+                for s in starts.into_iter().take(self.rest_starts) {
                     let sol = self.gauss_newton_from(outer, a, c, constraints, energy, Some(s.q));
                     if sol.ok
                         && sol.chi2.is_finite()
@@ -454,11 +441,11 @@ impl OuterCost<'_> {
         let tol = |q: &DVector<f64>| 1e-9 * (1.0 + p.energy_before(&p.state(outer, q.as_slice())));
         let mut rows = constraints.to_vec();
         let steps = if self.screening.get() {
-            SCREEN_GN_STEPS
+            self.screen_steps
         } else {
-            40
+            self.gn_steps
         };
-        // Consecutive steps that lowered χ² by less than STALL_DECREASE.
+        // Consecutive steps that lowered χ² by less than the stall rule's.
         let mut stalled = 0;
         for _ in 0..steps {
             rows.truncate(constraints.len());
@@ -532,7 +519,7 @@ impl OuterCost<'_> {
             // Without the energy row χ² is the only thing a step improves:
             // where it has stopped falling, the remaining steps of a
             // linearly converging run only polish digits nobody reads.
-            stalled = if decrease <= STALL_DECREASE * (1.0 + chi2) {
+            stalled = if decrease <= self.stall_decrease * (1.0 + chi2) {
                 stalled + 1
             } else {
                 0
@@ -708,7 +695,7 @@ fn grid(d: usize, n: usize) -> Vec<Vec<usize>> {
 }
 
 impl<'a> OuterCost<'a> {
-    fn new(problem: &'a Problem) -> Self {
+    fn new(problem: &'a Problem, settings: &Settings) -> Self {
         OuterCost {
             problem,
             y: problem.measured(),
@@ -723,10 +710,14 @@ impl<'a> OuterCost<'a> {
             screening: Cell::new(false),
             stand_in: Cell::new(false),
             gn_moved: if problem.rest_models.iter().any(Option::is_some) {
-                REST_GN_MOVED
+                settings.rest_inner_step_tolerance
             } else {
-                1e-13
+                settings.inner_step_tolerance
             },
+            gn_steps: settings.inner_steps,
+            screen_steps: settings.screen_inner_steps,
+            stall_decrease: settings.inner_stall_decrease,
+            rest_starts: settings.rest_starts,
         }
     }
 
@@ -877,7 +868,7 @@ fn add(a: Counters, b: Counters) -> Counters {
 
 /// [`search_with`] in the problem's own parameterisation.
 fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
-    let cost = OuterCost::new(problem);
+    let cost = OuterCost::new(problem, settings);
     // Nothing outer (headings known, the impulse Cartesian): the inner
     // block alone is the problem, solved exactly.
     if problem.outer.is_empty() {
@@ -1134,7 +1125,7 @@ fn refine_in(
     start: &[f64],
     warm: Option<DVector<f64>>,
 ) -> Search {
-    let cost = OuterCost::new(problem);
+    let cost = OuterCost::new(problem, settings);
     if let Some(q) = warm.filter(|q| q.len() == problem.inner.len()) {
         *cost.last.borrow_mut() = Some((start.to_vec(), q));
     }

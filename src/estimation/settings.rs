@@ -28,6 +28,28 @@ pub struct Settings {
     /// Smallest ratio of singular values of the column-scaled weighted
     /// Jacobian below which a direction is called undetermined (default 1e-7).
     pub identifiability_ratio: f64,
+    /// Gauss–Newton steps of the inner block where its predictions are not
+    /// affine (evidence, rest poses; default 40), each a constrained QP
+    /// (`docs/inverse.md`, "The inner block with evidence").
+    pub inner_steps: usize,
+    /// The same while the global scan only ranks its grid (default 6).
+    pub screen_inner_steps: usize,
+    /// The inner Gauss–Newton stops when a step moves no inner unknown by
+    /// more than this, relative to `1 + |q|` (default 1e-13).
+    pub inner_step_tolerance: f64,
+    /// The same where rest poses are measured (default 1e-9): every step
+    /// simulates the trajectories (eight dual runs), and a relative step of
+    /// 10⁻⁹ moves χ² by far less than the outer search's own tolerance.
+    pub rest_inner_step_tolerance: f64,
+    /// Without the energy row the inner Gauss–Newton also stops after two
+    /// consecutive steps that lower χ² by less than this fraction of
+    /// `1 + χ²` (default 1e-9): on trajectories it converges linearly, and
+    /// the decrease left moves each unknown by about σ·√Δχ², a few 10⁻⁵ σ.
+    pub inner_stall_decrease: f64,
+    /// Cold starts of the inner block from the inverted trajectories that
+    /// are run to their minimum, the best by the start QP's χ² (default 3;
+    /// `docs/trajectory.md`, "Starts from the inverted trajectories").
+    pub rest_starts: usize,
 }
 
 impl Default for Settings {
@@ -41,6 +63,12 @@ impl Default for Settings {
             lm_iterations: 50,
             reject_p_value: 1e-3,
             identifiability_ratio: 1e-7,
+            inner_steps: 40,
+            screen_inner_steps: 6,
+            inner_step_tolerance: 1e-13,
+            rest_inner_step_tolerance: 1e-9,
+            inner_stall_decrease: 1e-9,
+            rest_starts: 3,
         }
     }
 }
