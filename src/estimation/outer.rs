@@ -716,7 +716,15 @@ impl<'a> OuterCost<'a> {
             },
             gn_steps: settings.inner_steps,
             screen_steps: settings.screen_inner_steps,
-            stall_decrease: settings.inner_stall_decrease,
+            // Elsewhere the outer search differentiates the inner optimum,
+            // which must then be converged to the step tolerance (the stall
+            // rule there made Table 1 1.8x and evidence-edr's Monte Carlo
+            // 3.6x slower: a noisier outer cost, more outer iterations).
+            stall_decrease: if problem.rest_models.iter().any(Option::is_some) {
+                settings.inner_stall_decrease
+            } else {
+                f64::NEG_INFINITY
+            },
             rest_starts: settings.rest_starts,
         }
     }

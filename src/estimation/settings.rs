@@ -41,10 +41,13 @@ pub struct Settings {
     /// simulates the trajectories (eight dual runs), and a relative step of
     /// 10⁻⁹ moves χ² by far less than the outer search's own tolerance.
     pub rest_inner_step_tolerance: f64,
-    /// Without the energy row the inner Gauss–Newton also stops after two
-    /// consecutive steps that lower χ² by less than this fraction of
-    /// `1 + χ²` (default 1e-9): on trajectories it converges linearly, and
-    /// the decrease left moves each unknown by about σ·√Δχ², a few 10⁻⁵ σ.
+    /// Where rest poses are measured and without the energy row, the inner
+    /// Gauss–Newton also stops after two consecutive steps that lower χ² by
+    /// less than this fraction of `1 + χ²` (default 1e-9): on trajectories
+    /// it converges linearly, and the decrease left moves each unknown by
+    /// about σ·√Δχ², a few 10⁻⁵ σ. Not elsewhere: the outer search
+    /// differentiates the inner optimum, which must be converged to the step
+    /// tolerance (the rule there slowed Table 1 1.8×).
     pub inner_stall_decrease: f64,
     /// Cold starts of the inner block from the inverted trajectories that
     /// are run to their minimum, the best by the start QP's χ² (default 3;
