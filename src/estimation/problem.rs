@@ -1471,7 +1471,19 @@ impl Problem {
             .find(|p| p.kind == kind)
     }
 
-    /// The same problem with parameter `kind` held at `value` (for profiles).
+    /// Whether the Cartesian form can hold the impulse azimuth by rows of
+    /// its inner block ([`Problem::held_azimuth`]): S_n and S_t are inner
+    /// unknowns. Elsewhere a profile of θ runs on [`Problem::angular`].
+    pub fn can_hold_azimuth(&self) -> bool {
+        self.cartesian
+            && [0, 1]
+                .iter()
+                .all(|a| self.inner.iter().any(|q| q.kind == ParamKind::Impulse(*a)))
+    }
+
+    /// The same problem with parameter `kind` held at `value` (for profiles;
+    /// the azimuth of a Cartesian problem only where
+    /// [`Problem::can_hold_azimuth`]).
     pub fn with_fixed(&self, kind: ParamKind, value: f64) -> Problem {
         let mut p = self.clone();
         if self.cartesian && kind == ParamKind::Azimuth {

@@ -144,6 +144,11 @@ pub fn profile(
     sigma: Option<f64>,
     settings: &Settings,
 ) -> Option<Profile> {
+    if target == Target::Theta && problem.cartesian && !problem.can_hold_azimuth() {
+        // No S_n and S_t to hold by rows (every Cartesian problem has both
+        // today): no profile rather than a flat one that holds nothing.
+        return None;
+    }
     let kind = match target {
         Target::Param(k) => k,
         Target::Theta => ParamKind::Azimuth,
@@ -317,5 +322,26 @@ mod tests {
             assert_eq!(rows.through_infinity, outer_form.through_infinity, "{name}");
             assert_eq!(rows.open, outer_form.open, "{name}");
         }
+    }
+
+    /// A Cartesian problem without S_t among its unknowns cannot hold the
+    /// azimuth by rows: no θ profile, rather than a flat one that holds
+    /// nothing (Δχ² = 0 everywhere, an interval over the whole range).
+    #[test]
+    fn theta_without_both_plan_components_has_no_profile() {
+        let settings = Settings::default();
+        let path = format!("{}/cases/fixed-pole.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let case = case::from_str(&text, Path::new(&path)).unwrap();
+        let mut problem = Problem::from_case(&case).unwrap();
+        assert!(problem.can_hold_azimuth());
+        problem.inner.retain(|q| q.kind != ParamKind::Impulse(1));
+        assert!(problem.cartesian && !problem.can_hold_azimuth());
+        let point = outer::search(&problem, &settings);
+        assert!(point.inner.ok);
+        assert!(profile(&problem, &point, Target::Theta, None, &settings).is_none());
+        // The speed's profile still runs.
+        let speed = Target::Param(ParamKind::Speed(0));
+        assert!(profile(&problem, &point, speed, None, &settings).is_some());
     }
 }

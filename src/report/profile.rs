@@ -138,7 +138,7 @@ impl Profile {
 /// is the only outer unknown it stays one, with both bounds at `phi`, so the
 /// search keeps a dimension to work in.
 pub fn with_azimuth(problem: &Problem, phi: f64) -> Problem {
-    if problem.cartesian {
+    if problem.can_hold_azimuth() {
         return problem.with_fixed(ParamKind::Azimuth, phi);
     }
     let mut p = problem.clone();
@@ -287,17 +287,23 @@ pub fn theta_profile(
     // The profile holds φ ([`with_azimuth`]): by two rows of the inner
     // block in the Cartesian form, out of the outer unknowns in the angular
     // one.
+    // The reconstruction's optimum: the local points refine from there.
+    let state = problem.state(&search.outer, search.inner.q.as_slice());
+    let angular;
+    let problem = if problem.cartesian && !problem.can_hold_azimuth() {
+        angular = problem.angular();
+        &angular
+    } else {
+        problem
+    };
     let chi2_min = r.chi2;
     let theta_hat = r.theta.value;
     let sigma_theta = r.theta.sigma.filter(|s| s.is_finite() && *s > 0.0);
-    // The reconstruction's optimum: the local points refine from there.
     let outer_values: Vec<(ParamKind, f64)> = problem
         .outer
         .iter()
-        .map(|q| q.kind)
-        .zip(search.outer.iter().copied())
+        .map(|q| (q.kind, state.get(q.kind)))
         .collect();
-    let state = problem.state(&search.outer, search.inner.q.as_slice());
     let start = Start {
         outer: &outer_values,
         state: &state,
