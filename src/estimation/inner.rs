@@ -157,38 +157,36 @@ fn negligible_columns(
         .map(|(_, v)| v * v)
         .sum::<f64>()
         .sqrt();
-    // The family a column is judged within.
-    let family = |kind: ParamKind| -> Option<u8> {
+    // The family a column is judged within: impulses, speeds, or none.
+    let family = |kind: ParamKind| -> Option<usize> {
         match kind {
             ParamKind::Impulse(_) | ParamKind::Magnitude => Some(0),
             ParamKind::Speed(_) => Some(1),
             _ => None,
         }
     };
-    let weight: Vec<f64> = bounds
+    let typical: Vec<f64> = bounds
         .iter()
         .zip(reference.iter())
-        .zip(norms)
-        .map(|((b, v), n)| n * b.kind.typical_size(*v, impulse))
+        .map(|(b, v)| b.kind.typical_size(*v, impulse))
         .collect();
+    let weight: Vec<f64> = norms.iter().zip(&typical).map(|(n, t)| n * t).collect();
+    let finite = |w: &&f64| w.is_finite();
     // A free unknown's scaled value at its typical size is the largest
     // column's effect at its own (the metric of the minimiser nearest the
     // reference).
-    let largest = weight
-        .iter()
-        .filter(|w| w.is_finite())
-        .fold(0.0f64, |a, w| a.max(*w));
+    let largest = weight.iter().filter(finite).fold(0.0f64, |a, w| a.max(*w));
+    let mut widest = [0.0f64; 2];
+    for (b, w) in bounds.iter().zip(&weight) {
+        if let (Some(f), true) = (family(b.kind), w.is_finite()) {
+            widest[f] = widest[f].max(*w);
+        }
+    }
     (0..k)
         .map(|j| {
-            let f = family(bounds[j].kind)?;
-            let widest = (0..k)
-                .filter(|&i| family(bounds[i].kind) == Some(f))
-                .map(|i| weight[i])
-                .filter(|w| w.is_finite())
-                .fold(0.0, f64::max);
-            let t = bounds[j].kind.typical_size(reference[j], impulse);
+            let widest = widest[family(bounds[j].kind)?];
             (widest > 0.0 && weight[j].is_finite() && weight[j] < NEGLIGIBLE_COLUMN * widest)
-                .then(|| t / largest)
+                .then(|| typical[j] / largest)
         })
         .collect()
 }
