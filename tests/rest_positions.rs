@@ -382,3 +382,64 @@ fn rest_poses_alone_round_trip_recovers_the_truth() {
         assert!(hi - lo < 5.0, "[{lo}, {hi}]");
     }
 }
+
+/// A restitution given as data with rest poses alone (`[impact] restitution
+/// = 0.0` added to the data of `cases/slow/evidence-rest-only.toml`; the
+/// truth's impulse has e ≈ 0.1, so 0 is a misspecification the data pull
+/// against): the fit holds both the restitution row and the energy
+/// constraint, says so, and its answer keeps them — no kinetic energy gained
+/// (dissipated ≥ 0 within 10⁻⁹ of the energy before), e = 0 — while both
+/// speeds' 95 % intervals still hold the truth (20.842 ± 0.667 and
+/// 14.503 ± 0.816 m/s, χ² 12.76 on 2 dof). Until session 13 the same answer
+/// took 44 s: the angular refinement crawled on an energy boundary that is a
+/// single ray at a fixed direction (`docs/inverse.md`, "The energy
+/// constraint"); now about 1 s.
+#[test]
+fn rest_poses_with_a_restitution_given_hold_the_energy_constraint() {
+    let out = tmp("rest-only-restitution-0.toml");
+    write_rest_case(&out, "0.05", "1", &["--evidence-only"]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("[impact]\nnormal = 10.0\n"), "{text}");
+    let text = text.replace(
+        "[impact]\nnormal = 10.0\n",
+        "[impact]\nnormal = 10.0\nrestitution = 0.0\n",
+    );
+    std::fs::write(&out, text).unwrap();
+    let o = run(&[
+        "reconstruct",
+        out.to_str().unwrap(),
+        "--no-profile",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["status"], "converged", "{r}");
+    let active: Vec<&str> = r["active_constraints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    assert!(active.contains(&"no kinetic energy gained"), "{active:?}");
+    assert!(active.contains(&"restitution = 0"), "{active:?}");
+    let dissipated = r["energy_dissipated"].as_f64().unwrap();
+    assert!(dissipated >= -1e-9 * 6e5, "{dissipated} J gained");
+    assert!(
+        dissipated <= 1e-6 * 6e5,
+        "{dissipated} J: not on the constraint"
+    );
+    let e = r["restitution"].as_f64().unwrap();
+    assert!(e.abs() <= 1e-6, "{e}");
+    for (v, (truth, expected)) in r["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([(20.0, 20.842), (15.0, 14.503)])
+    {
+        let s = v["speed"]["value"].as_f64().unwrap();
+        assert!((s - expected).abs() < 5e-3, "{s} vs {expected}");
+        let ci = v["speed"]["ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
+    }
+}

@@ -13,7 +13,9 @@
 
 use std::cell::RefCell;
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
+
+use super::inner::EnergyCone;
 
 use super::problem::{DEPARTURE_SPEED_FLOOR, Observable, Problem, departure_prediction, wrap};
 
@@ -495,6 +497,44 @@ impl InnerMaps {
         (e, g)
     }
 
+    /// "No kinetic energy gained" as a convex restriction about `q_k`
+    /// (`docs/inverse.md`, "The energy constraint"): the post-impact energy
+    /// `½‖P q + p₀‖²` (translation and predicted rotation, both vehicles) kept
+    /// exactly, the pre-impact energy (convex in the speeds) replaced by its
+    /// tangent at `q_k`, which lies below it, so every point of the
+    /// restriction keeps `E ≥ margin` ([`Self::energy_balance`]) and `q_k`
+    /// is in it where it keeps that itself.
+    pub fn energy_restriction(&self, q_k: &DVector<f64>, margin: f64) -> EnergyCone {
+        let k = q_k.len();
+        let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
+        let mut before = 0.0;
+        let mut g = DVector::zeros(k);
+        for m in &self.vehicles {
+            for a in 0..3 {
+                let u = m.pre[a].at(q_k);
+                before += 0.5 * m.mass * u * u;
+                g.axpy(m.mass * u, &m.pre[a].g, 1.0);
+                let w = m.mass.sqrt();
+                rows.push((&m.post[a].g * w, m.post[a].c * w));
+                let r = &m.rates[a];
+                if r.c.is_finite() && r.g.iter().all(|v| v.is_finite()) {
+                    let w = m.inertia[a].sqrt();
+                    rows.push((&r.g * w, r.c * w));
+                }
+            }
+        }
+        let p = DMatrix::from_fn(rows.len(), k, |i, j| rows[i].0[j]);
+        let p0 = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+        let h = before - g.dot(q_k) - self.unpredicted - margin;
+        EnergyCone {
+            p,
+            p0,
+            g,
+            h,
+            scale: before.max(1.0),
+        }
+    }
+
     /// The value and exact gradient of a measurement's prediction that is not
     /// affine in the inner block; `None` for an affine one. `measured` picks
     /// the branch of an angle.
@@ -696,6 +736,76 @@ rotation = { value = -60.0, sigma = 5.0 }
         // 2 distances, 2 rotations, 2 departures, the energy, the restitution;
         // and in the Cartesian form |S| and θ too.
         assert_eq!((seen_angular, seen_cartesian), (8, 10));
+    }
+
+    /// The energy restriction about q_k lies inside the energy constraint
+    /// and touches it at q_k: its excess plus the energy balance less the
+    /// margin is the pre-impact energy above its tangent, ½ Σ m |Δu|² with
+    /// Δu the change of the pre-impact velocities from q_k (by hand: the
+    /// tangent of a quadratic), at seeded points about q_k.
+    #[test]
+    fn the_energy_restriction_lies_inside_the_constraint() {
+        let text = r#"
+name = "energy"
+model = "rigid3d"
+[[vehicles]]
+label = "A"
+mass = 1500.0
+inertia = [500.0, 2400.0, 2600.0]
+speed = { min = 0.0, max = 60.0 }
+heading = 20.0
+contact = [2.1, 0.5, 0.1]
+[vehicles.after]
+speed = { value = 4.0, sigma = 0.1 }
+[[vehicles]]
+label = "B"
+mass = 1200.0
+inertia = [400.0, 1800.0, 2000.0]
+speed = { min = 0.0, max = 60.0 }
+heading = -150.0
+contact = [1.9, -0.4, 0.0]
+[vehicles.after]
+speed = { value = 3.0, sigma = 0.1 }
+"#;
+        let case = case::from_str(text, Path::new("energy.toml")).unwrap();
+        let p = Problem::assemble(&case).unwrap();
+        assert!(p.cartesian);
+        let maps = InnerMaps::new(&p, &[]);
+        let q_k = DVector::from_vec(vec![17.0, 12.0, 14_000.0, -4_300.0, 750.0]);
+        let margin = 10.0;
+        let r = maps.energy_restriction(&q_k, margin);
+        let (e_k, _) = maps.energy_balance(&q_k);
+        // Both vehicles' three velocity components and three rates.
+        assert_eq!(r.p.nrows(), 12);
+        assert!((r.excess(&q_k) + e_k - margin).abs() <= 1e-9 * r.scale);
+        let pre = |q: &DVector<f64>| -> Vec<f64> {
+            let s = p.state(&[], q.as_slice());
+            let o = p.outcome(&s);
+            (0..2)
+                .flat_map(|i| (0..3).map(move |a| (i, a)))
+                .map(|(i, a)| o.before[i].velocity[a])
+                .collect()
+        };
+        let (u_k, masses) = (pre(&q_k), [1500.0, 1200.0]);
+        let mut g = crate::rng::SplitMix64::new(3);
+        let mut inside = 0;
+        for _ in 0..200 {
+            let q = DVector::from_iterator(5, q_k.iter().map(|v| v * (1.0 + 0.3 * g.normal())));
+            let (e, _) = maps.energy_balance(&q);
+            let gap: f64 = pre(&q)
+                .iter()
+                .zip(&u_k)
+                .enumerate()
+                .map(|(j, (u, u0))| 0.5 * masses[j / 3] * (u - u0).powi(2))
+                .sum();
+            let lhs = r.excess(&q) + e - margin;
+            assert!((lhs - gap).abs() <= 1e-7 * r.scale, "{lhs} vs {gap}");
+            if r.excess(&q) <= 0.0 {
+                inside += 1;
+                assert!(e >= margin, "{e}");
+            }
+        }
+        assert!(inside > 10, "{inside} points inside");
     }
 
     /// The post-impact speed magnitude, the departure below and above its

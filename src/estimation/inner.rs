@@ -111,6 +111,37 @@ impl Cone {
     }
 }
 
+/// No kinetic energy gained, as the convex restriction
+/// `½‖P q + p₀‖² ≤ g·q + h` of one step (`docs/inverse.md`, "The energy
+/// constraint"): the post-impact energy exactly (a convex quadratic of the
+/// inner block), the pre-impact energy by its tangent, which lies below it
+/// (see `InnerMaps::energy_restriction`). A second-order cone, which clarabel
+/// takes as it is; every point inside it dissipates energy.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnergyCone {
+    /// √m and √J times the post-impact velocities' and rates' gradients.
+    pub p: DMatrix<f64>,
+    /// Their values at q = 0, likewise weighted.
+    pub p0: DVector<f64>,
+    /// Gradient of the tangent of the pre-impact energy, less the margin (J).
+    pub g: DVector<f64>,
+    /// Its value at q = 0 (J).
+    pub h: f64,
+    /// The energies' size (J), which scales the cone for clarabel.
+    pub scale: f64,
+}
+
+impl EnergyCone {
+    /// `½‖P q + p₀‖² − (g·q + h)` at `q` (J, ≤ 0 inside).
+    pub fn excess(&self, q: &DVector<f64>) -> f64 {
+        0.5 * (&self.p * q + &self.p0).norm_squared() - (self.g.dot(q) + self.h)
+    }
+
+    fn holds(&self, q: &DVector<f64>) -> bool {
+        self.excess(q) <= 1e-9 * self.scale
+    }
+}
+
 /// Smallest ratio of a triangular factor's diagonal entries (the QR's `R`,
 /// the LU's `U`, by magnitude, smallest over largest) at which a factorised
 /// solve is trusted; below it the system is treated as rank-deficient and
@@ -378,6 +409,23 @@ pub fn solve(
     cone: Option<&Cone>,
     reference: Option<&DVector<f64>>,
 ) -> InnerSolution {
+    solve_within(a, c, y, sigma, bounds, constraints, cone, None, reference)
+}
+
+/// [`solve`] with, where given, the energy restriction `energy` as one more
+/// second-order cone.
+#[allow(clippy::too_many_arguments)] // the QP's data, each a different thing
+pub fn solve_within(
+    a: &DMatrix<f64>,
+    c: &DVector<f64>,
+    y: &DVector<f64>,
+    sigma: &DVector<f64>,
+    bounds: &[Param],
+    constraints: &[InnerConstraint],
+    cone: Option<&Cone>,
+    energy: Option<&EnergyCone>,
+    reference: Option<&DVector<f64>>,
+) -> InnerSolution {
     let k = bounds.len();
     let nc = constraints.len();
     // Weighted, column-scaled: M = W A D, r = W (y − c), q = D x.
@@ -543,10 +591,10 @@ pub fn solve(
                 held = next;
             }
             None if feasible(&q, bounds, constraints, None) => {
-                if cone.is_none_or(|c| c.holds(&q)) {
+                if cone.is_none_or(|c| c.holds(&q)) && energy.is_none_or(|e| e.holds(&q)) {
                     return solution(q, active, active_constraints, !rows.is_empty());
                 }
-                // The optimum without the cone lies outside it: the cone is
+                // The optimum without the cones lies outside one: it is
                 // active, clarabel decides.
                 break;
             }
@@ -583,6 +631,22 @@ pub fn solve(
             rhs.push(0.0);
         }
         cones.push(SecondOrderConeT(3));
+    }
+    if let Some(e) = energy {
+        // ½‖z‖² ≤ t with z = P q + p₀, t = g·q + h, scaled by the energy
+        // size E: s = (t/E + ½, t/E − ½, z/√E) ∈ SOC, since
+        // (t/E + ½)² − (t/E − ½)² = 2t/E ≥ ‖z‖²/E. s = b − A x, q = D x.
+        let (big, root) = (e.scale, e.scale.sqrt());
+        let tangent: Vec<f64> = (0..k).map(|j| -e.g[j] * scale[j] / big).collect();
+        rows.push(tangent.clone());
+        rhs.push(e.h / big + 0.5);
+        rows.push(tangent);
+        rhs.push(e.h / big - 0.5);
+        for i in 0..e.p.nrows() {
+            rows.push((0..k).map(|j| -e.p[(i, j)] * scale[j] / root).collect());
+            rhs.push(e.p0[i] / root);
+        }
+        cones.push(SecondOrderConeT(2 + e.p.nrows()));
     }
     let fallback = |why: Failure| failed(unscale(&least_squares(&m, &r)), why);
     if rows.is_empty() {
@@ -628,7 +692,8 @@ pub fn solve(
     // bound by up to ~1e-4 (`../shared/notes/dependencies.md`). On the cone
     // (not a row) the interior-point answer, at tolerance 1e-12 and
     // projected onto the cone, is the answer.
-    let on_cone = cone.is_some_and(|c| c.excess(&q) >= -1e-7 * (1.0 + q.norm()));
+    let on_cone = cone.is_some_and(|c| c.excess(&q) >= -1e-7 * (1.0 + q.norm()))
+        || energy.is_some_and(|e| e.excess(&q) >= -1e-7 * e.scale);
     let xs = DVector::from_iterator(k, q.iter().zip(&scale).map(|(q, s)| q / s));
     let held: Vec<&Row> = equalities
         .iter()
@@ -647,6 +712,7 @@ pub fn solve(
     let q = match polished {
         Some(pq)
             if feasible(&pq, bounds, constraints, cone)
+                && energy.is_none_or(|e| e.holds(&pq))
                 && chi2_of(&pq) <= chi2_of(&q) * (1.0 + 1e-9) + 1e-12 =>
         {
             pq
@@ -997,5 +1063,37 @@ mod tests {
         let inside = DVector::from_vec(vec![2.0, 0.5, 0.2]);
         let sol = solve(&a, &c, &inside, &s, &bounds, &[], Some(&cone), None);
         assert!(!sol.used_qp && (sol.q - inside).norm() < 1e-12);
+    }
+
+    /// The energy restriction as a cone: min (q₁ − 3)² + q₂² (σ = 1) within
+    /// ½ (q₁² + q₂²) ≤ q₁, i.e. the disc (q₁ − 1)² + q₂² ≤ 1 (P = I, p₀ = 0,
+    /// g = (1, 0), h = 0): by hand the nearest point of the disc to (3, 0)
+    /// is (2, 0), χ² = 1, on the boundary. With the disc shifted to hold
+    /// (3, 0) the plain least-squares answer, no clarabel.
+    #[test]
+    fn the_energy_restriction_is_held_as_a_cone() {
+        let a = DMatrix::identity(2, 2);
+        let c = DVector::zeros(2);
+        let y = DVector::from_vec(vec![3.0, 0.0]);
+        let s = DVector::from_element(2, 1.0);
+        let bounds = [param(-10.0, 10.0), param(-10.0, 10.0)];
+        let mut energy = EnergyCone {
+            p: DMatrix::identity(2, 2),
+            p0: DVector::zeros(2),
+            g: DVector::from_vec(vec![1.0, 0.0]),
+            h: 0.0,
+            scale: 1.0,
+        };
+        let sol = solve_within(&a, &c, &y, &s, &bounds, &[], None, Some(&energy), None);
+        assert!(sol.ok && sol.used_qp, "{sol:?}");
+        assert!((sol.q[0] - 2.0).abs() < 1e-6, "{}", sol.q);
+        assert!(sol.q[1].abs() < 1e-6, "{}", sol.q);
+        assert!((sol.chi2 - 1.0).abs() < 1e-6, "{}", sol.chi2);
+        assert!(energy.excess(&sol.q) <= 1e-9, "{}", energy.excess(&sol.q));
+        assert!(energy.excess(&sol.q) >= -1e-6, "{}", energy.excess(&sol.q));
+        // ½‖q‖² ≤ q₁ + 2: (3, 0) gives 4.5 ≤ 5, inside.
+        energy.h = 2.0;
+        let sol = solve_within(&a, &c, &y, &s, &bounds, &[], None, Some(&energy), None);
+        assert!(!sol.used_qp && (&sol.q - &y).norm() < 1e-12, "{sol:?}");
     }
 }

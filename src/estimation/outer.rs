@@ -447,56 +447,118 @@ impl OuterCost<'_> {
         };
         // Consecutive steps that lowered χ² by less than the stall rule's.
         let mut stalled = 0;
+        let convex_steps = energy && rest_problem(p);
         for _ in 0..steps {
-            rows.truncate(constraints.len());
-            if energy {
-                // E(q_k) + g·(q − q_k) ≥ ε  ⇔  −g·q ≤ E(q_k) − g·q_k − ε:
-                // aimed a tolerance inside, so that the answer dissipates
-                // (E ≥ 0), not gains by round-off.
-                let (e, g) = maps.energy_balance(&sol.q);
-                rows.push(InnerConstraint {
-                    name: "no kinetic energy gained".into(),
-                    h: e - g.dot(&sol.q) - tol(&sol.q),
-                    g: -g,
-                    equality: false,
-                });
-            }
-            let step = inner::solve(
-                &a_lin,
-                &c_lin,
-                &self.y,
-                &self.sigma,
-                &p.inner,
-                &rows,
-                self.cone.as_ref(),
-                Some(&q_nom),
-            );
-            self.count(&step);
-            if !step.ok {
-                break;
-            }
-            let dq = &step.q - &sol.q;
-            let mut t = 1.0;
-            let mut accepted = None;
             let e0 = balance(&sol.q);
             let feasible = |e: f64, q: &DVector<f64>| e >= -tol(q);
-            for _ in 0..30 {
-                let q = &sol.q + &dq * t;
-                let c2 = chi2_of(&predict(&q));
-                let e2 = balance(&q);
-                let ok = if feasible(e0, &sol.q) {
-                    feasible(e2, &q) && c2 <= chi2
-                } else {
-                    e2 > e0
-                };
-                if ok {
-                    let lin = linearise(&q);
-                    accepted = Some((q, c2, lin));
-                    break;
+            let admissible = feasible(e0, &sol.q);
+            let qp = |rows: &[InnerConstraint], restriction: Option<&inner::EnergyCone>| {
+                let step = inner::solve_within(
+                    &a_lin,
+                    &c_lin,
+                    &self.y,
+                    &self.sigma,
+                    &p.inner,
+                    rows,
+                    self.cone.as_ref(),
+                    restriction,
+                    Some(&q_nom),
+                );
+                self.count(&step);
+                step
+            };
+            // The energy linearised at the current point as one more row
+            // (sequential quadratic programming), aimed a tolerance inside
+            // so that the answer dissipates (E ≥ 0), not gains by round-off.
+            let linear_step = |rows: &mut Vec<InnerConstraint>| {
+                rows.truncate(constraints.len());
+                if energy {
+                    // E(q_k) + g·(q − q_k) ≥ ε  ⇔  −g·q ≤ E(q_k) − g·q_k − ε.
+                    let (e, g) = maps.energy_balance(&sol.q);
+                    rows.push(InnerConstraint {
+                        name: "no kinetic energy gained".into(),
+                        h: e - g.dot(&sol.q) - tol(&sol.q),
+                        g: -g,
+                        equality: false,
+                    });
                 }
-                t *= 0.5;
+                qp(rows, None)
+            };
+            // Backtracking along the step to `target`, at most `tries`
+            // points: from an admissible point one that stays admissible and
+            // lowers χ²; from a point that gains energy, the target itself
+            // where it is admissible (`restored`), else one that gains less.
+            let search = |target: &DVector<f64>, tries: usize, restored: bool| {
+                let dq = target - &sol.q;
+                let mut t = 1.0;
+                for _ in 0..tries {
+                    let q = &sol.q + &dq * t;
+                    let c2 = chi2_of(&predict(&q));
+                    let e2 = balance(&q);
+                    let ok = if admissible {
+                        feasible(e2, &q) && c2 <= chi2
+                    } else if restored && t == 1.0 {
+                        feasible(e2, &q) && c2.is_finite()
+                    } else {
+                        e2 > e0
+                    };
+                    if ok {
+                        let lin = linearise(&q);
+                        return Some((q, c2, lin));
+                    }
+                    t *= 0.5;
+                }
+                None
+            };
+            // The SQP step (exact KKT solves). Where rest poses are measured
+            // and the energy constraint is active and curved, that step
+            // leaves it for every t (E is concave along an impulse) and its
+            // line search crawled (minutes on the profiles of
+            // `evidence-rest-only` with a restitution given): there, after
+            // `SQP_ENERGY_TRIES` points, and from a point that gains energy
+            // at once, the convex restriction about the current point (the
+            // post-impact energy exact, the pre-impact energy's tangent below
+            // it; `docs/inverse.md`, "The energy constraint"), every point of
+            // which keeps the constraint; where it is empty (a point gaining
+            // energy with no room about it), the SQP step restores. Without
+            // rest poses the SQP alone: an evaluation costs little there,
+            // and the restriction's interior-point solves made `evidence-edr`'s
+            // Monte Carlo 20× slower where a direction leaves only one ray of
+            // admissible speeds.
+            let mut found = None;
+            if !convex_steps || admissible {
+                let s = linear_step(&mut rows);
+                if s.ok {
+                    let tries = if convex_steps { SQP_ENERGY_TRIES } else { 30 };
+                    found = search(&s.q, tries, false).map(|a| (s, a));
+                }
             }
-            let Some((q, c2, (_, a2, c2_lin))) = accepted else {
+            if convex_steps && found.is_none() {
+                // Aimed a tolerance inside from a point that gains energy;
+                // from an admissible one at its own balance (within the
+                // tolerance), so that it lies on the restriction.
+                let margin = if admissible {
+                    e0.clamp(-tol(&sol.q), tol(&sol.q))
+                } else {
+                    tol(&sol.q)
+                };
+                let restriction = maps.energy_restriction(&sol.q, margin);
+                let s = qp(constraints, Some(&restriction));
+                if s.ok {
+                    // The restricted model promises no decrease: converged
+                    // (what is left is the interior-point method's noise).
+                    if admissible && chi2 - s.chi2 <= 1e-10 * (1.0 + chi2) {
+                        break;
+                    }
+                    found = search(&s.q, 30, true).map(|a| (s, a));
+                } else if !admissible {
+                    let s = linear_step(&mut rows);
+                    if s.ok {
+                        found = search(&s.q, 30, false).map(|a| (s, a));
+                    }
+                }
+            }
+            let Some((step, (q, c2, (_, a2, c2_lin)))) = found else {
                 break;
             };
             let decrease = chi2 - c2;
@@ -795,9 +857,18 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
     better(problem, &angular, found, other)
 }
 
-/// Whether a Cartesian answer must be checked in the angular form.
+/// Whether a Cartesian answer must be checked in the angular form: where
+/// none is admissible, or where it holds the energy constraint and the
+/// angular form is searched over the whole sphere of directions. With rest
+/// poses the angular form would only be refined from the Cartesian answer's
+/// direction, and the Cartesian inner block's steps are convex restrictions
+/// of the energy constraint that keep it and lower χ² (a convex–concave
+/// procedure), so its end is already a local optimum of the same problem;
+/// at a fixed direction the energy boundary can be degenerate (one ray of
+/// speeds and |S|, as with a restitution given), where the angular form's
+/// SQP crawls (`docs/inverse.md`, "The energy constraint").
 fn needs_angular(problem: &Problem, found: &Search) -> bool {
-    problem.cartesian && (!found.inner.ok || found.energy_active)
+    problem.cartesian && (!found.inner.ok || (found.energy_active && !rest_problem(problem)))
 }
 
 /// The better admissible of a Cartesian answer and an angular one, as an
@@ -1327,6 +1398,13 @@ fn levenberg_marquardt_run(
     let u = state.get_param().cloned()?;
     Some((u, exit.is_some_and(Exit::converged)))
 }
+
+/// Points of the SQP step's line search tried with the energy row before
+/// the convex restriction takes over (t = 1, ½, ¼): where the energy
+/// constraint is active and curved the SQP step leaves it for every t by a
+/// second-order amount, and halving on would crawl (`docs/inverse.md`, "The
+/// energy constraint").
+const SQP_ENERGY_TRIES: usize = 3;
 
 /// The search has converged when its final polish improves χ² by at most
 /// this fraction of (1 + χ²): Δχ² = 10⁻⁶ moves no estimate by more than
