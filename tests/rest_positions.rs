@@ -443,3 +443,48 @@ fn rest_poses_with_a_restitution_given_hold_the_energy_constraint() {
         assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
     }
 }
+
+/// A restitution measured beside rest poses alone (`restitution = { value =
+/// 0.1, sigma = 0.05 }`, the truth's e being 0.1, added to the data of
+/// `cases/slow/evidence-rest-only.toml`): the data agree, so the answer is
+/// the one without it (χ² 6.463 on 2 dof, 20.474 and 14.362 m/s; the
+/// measured e fits what the free binormal impulse leaves open), converged,
+/// truth inside both intervals. Until session 13 a measured restitution
+/// put the problem in the angular form, whose grid (ranked by the
+/// straight-line stand-in) missed the turn counts: "model rejected",
+/// χ² 387, 25.4 and 23.1 m/s, after 80–120 s.
+#[test]
+fn rest_poses_with_a_restitution_measured_find_the_answer() {
+    let out = tmp("rest-only-restitution-measured.toml");
+    write_rest_case(&out, "0.05", "1", &["--evidence-only"]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("[impact]\nnormal = 10.0\n"), "{text}");
+    let text = text.replace(
+        "[impact]\nnormal = 10.0\n",
+        "[impact]\nnormal = 10.0\nrestitution = { value = 0.1, sigma = 0.05 }\n",
+    );
+    std::fs::write(&out, text).unwrap();
+    let o = run(&[
+        "reconstruct",
+        out.to_str().unwrap(),
+        "--no-profile",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["status"], "converged", "{r}");
+    let chi2 = r["chi2"].as_f64().unwrap();
+    assert!((chi2 - 6.463).abs() < 0.01, "χ² {chi2}");
+    for (v, (truth, expected)) in r["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([(20.0, 20.474), (15.0, 14.362)])
+    {
+        let s = v["speed"]["value"].as_f64().unwrap();
+        assert!((s - expected).abs() < 5e-3, "{s} vs {expected}");
+        let ci = v["speed"]["ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
+    }
+}

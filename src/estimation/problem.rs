@@ -602,18 +602,25 @@ impl Problem {
         // with the direction outer, where the global grid covers its
         // branches; in the inner block Gauss–Newton would find only the
         // local minimum nearest its start.
-        // Rest poses are the exception: their inner block is started from
-        // each vehicle's inverted trajectory on every turn count
-        // (`docs/trajectory.md`, "Starts from the inverted trajectories"),
-        // which covers their branches, so the impulse stays Cartesian and
-        // with the headings known nothing is left outer.
-        let scene = problem.measurements.iter().any(|m| {
-            !m.observable.is_affine()
-                && !matches!(
-                    m.observable,
-                    Observable::Rest { .. } | Observable::Mark { .. }
-                )
+        // Rest poses are the exception, whatever else is measured: their
+        // inner block is started from each vehicle's inverted trajectory on
+        // every turn count (`docs/trajectory.md`, "Starts from the inverted
+        // trajectories"), which covers their branches, so the impulse stays
+        // Cartesian and with the headings known nothing is left outer (with
+        // a restitution measured beside the rest poses the angular form's
+        // grid, ranked by the straight-line stand-in, missed the turn counts:
+        // "model rejected" at χ² 387 where the answer has 6.6).
+        let rest = problem.measurements.iter().any(|m| {
+            matches!(
+                m.observable,
+                Observable::Rest { .. } | Observable::Mark { .. }
+            )
         });
+        let scene = !rest
+            && problem
+                .measurements
+                .iter()
+                .any(|m| !m.observable.is_affine());
         Ok(if scene { problem.angular() } else { problem })
     }
 
