@@ -488,3 +488,38 @@ fn rest_poses_with_a_restitution_measured_find_the_answer() {
         assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
     }
 }
+
+/// Seed 4 of the same data with `restitution = 0.0`: the energy constraint
+/// is not convex and its boundary has more than one local optimum; the
+/// unconstrained answer (χ² 1.18) gains 305 kJ, and restoring it by the
+/// convex restriction alone ended at χ² 3.238 (19.498 / 14.500 m/s), by the
+/// SQP step at 3.184 (19.636 / 14.554 m/s). Both are run and the better kept
+/// (found by fuzzing rest poses against the build before session 13, which
+/// gave 3.184 after 4 s).
+#[test]
+fn rest_poses_with_a_restitution_given_keep_the_better_restoration() {
+    let out = tmp("rest-only-restitution-0-seed-4.toml");
+    write_rest_case(&out, "0.05", "4", &["--evidence-only"]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let text = text.replace(
+        "[impact]\nnormal = 10.0\n",
+        "[impact]\nnormal = 10.0\nrestitution = 0.0\n",
+    );
+    assert!(text.contains("restitution = 0.0"), "{text}");
+    std::fs::write(&out, text).unwrap();
+    let o = run(&[
+        "reconstruct",
+        out.to_str().unwrap(),
+        "--no-profile",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["status"], "converged", "{r}");
+    let chi2 = r["chi2"].as_f64().unwrap();
+    assert!(chi2 < 3.19, "χ² {chi2}: the worse local optimum");
+    let dissipated = r["energy_dissipated"].as_f64().unwrap();
+    assert!(dissipated >= -1e-9 * 6e5, "{dissipated} J gained");
+    let speed = r["vehicles"][0]["speed"]["value"].as_f64().unwrap();
+    assert!((speed - 19.636).abs() < 5e-3, "{speed}");
+}

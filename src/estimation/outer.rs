@@ -94,6 +94,9 @@ struct OuterCost<'a> {
     /// (`rest_local`; the scan's `screening` uses the stand-in as well).
     /// Its χ² is not the problem's, so no answer is taken from it.
     stand_in: Cell<bool>,
+    /// How an inner Gauss–Newton with rest poses restores a start that
+    /// gains energy ([`Restoration`]).
+    restoration: Cell<Restoration>,
     /// Gauss–Newton of the inner block stops when a step moves no inner
     /// parameter by more than this, relative to `1 + |q|`
     /// (`Settings::inner_step_tolerance`, or its rest variant where rest
@@ -439,6 +442,30 @@ impl OuterCost<'_> {
             }
         };
         let tol = |q: &DVector<f64>| 1e-9 * (1.0 + p.energy_before(&p.state(outer, q.as_slice())));
+        let convex_steps = energy && rest_problem(p);
+        // A start that gains energy, with rest poses: both restorations, the
+        // better admissible end kept ([`Restoration`]); where neither is
+        // admissible, on as below (its fallbacks).
+        if convex_steps
+            && self.restoration.get() == Restoration::Both
+            && balance(&sol.q) < -tol(&sol.q)
+        {
+            let mut best: Option<InnerSolution> = None;
+            for mode in [Restoration::Linear, Restoration::Convex] {
+                self.restoration.set(mode);
+                let s =
+                    self.gauss_newton_from(outer, a, c, constraints, energy, Some(sol.q.clone()));
+                if s.ok && s.chi2.is_finite() && best.as_ref().is_none_or(|b| s.chi2 < b.chi2) {
+                    best = Some(s);
+                }
+            }
+            self.restoration.set(Restoration::Both);
+            if let Some(best) = best {
+                *self.last.borrow_mut() = Some((outer.to_vec(), best.q.clone()));
+                return best;
+            }
+        }
+        let linear_restoration = self.restoration.get() == Restoration::Linear;
         let mut rows = constraints.to_vec();
         let steps = if self.screening.get() {
             self.screen_steps
@@ -447,7 +474,6 @@ impl OuterCost<'_> {
         };
         // Consecutive steps that lowered χ² by less than the stall rule's.
         let mut stalled = 0;
-        let convex_steps = energy && rest_problem(p);
         for _ in 0..steps {
             let e0 = balance(&sol.q);
             let feasible = |e: f64, q: &DVector<f64>| e >= -tol(q);
@@ -526,14 +552,18 @@ impl OuterCost<'_> {
             // Monte Carlo 20× slower where a direction leaves only one ray of
             // admissible speeds.
             let mut found = None;
-            if !convex_steps || admissible {
+            if !convex_steps || admissible || linear_restoration {
                 let s = linear_step(&mut rows);
                 if s.ok {
-                    let tries = if convex_steps { SQP_ENERGY_TRIES } else { 30 };
+                    let tries = if convex_steps && admissible {
+                        SQP_ENERGY_TRIES
+                    } else {
+                        30
+                    };
                     found = search(&s.q, tries, false).map(|a| (s, a));
                 }
             }
-            if convex_steps && found.is_none() {
+            if convex_steps && found.is_none() && (admissible || !linear_restoration) {
                 // Aimed a tolerance inside from a point that gains energy;
                 // from an admissible one at its own balance (within the
                 // tolerance), so that it lies on the restriction.
@@ -676,6 +706,21 @@ impl OuterCost<'_> {
     }
 }
 
+/// How the inner Gauss–Newton with rest poses restores a start that gains
+/// energy: the energy constraint is not convex, so the two restorations can
+/// end on different local optima of its boundary (found by fuzzing rest poses
+/// alone with a restitution given: χ² 3.238 by the convex restriction, 3.184
+/// by the SQP step), and both are run and the better kept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Restoration {
+    /// Both, from the top-level call.
+    Both,
+    /// By the SQP step alone (the energy linearised).
+    Linear,
+    /// By the convex restriction, the SQP step where it is empty.
+    Convex,
+}
+
 /// argmin's executor takes its problem by value; this lends it the shared cost.
 struct Lent<'a, 'b>(&'a OuterCost<'b>);
 
@@ -771,6 +816,7 @@ impl<'a> OuterCost<'a> {
             qp_solves: Cell::new(0),
             screening: Cell::new(false),
             stand_in: Cell::new(false),
+            restoration: Cell::new(Restoration::Both),
             gn_moved: if problem.rest_models.iter().any(Option::is_some) {
                 settings.rest_inner_step_tolerance
             } else {
