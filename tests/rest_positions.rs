@@ -383,6 +383,26 @@ fn rest_poses_alone_round_trip_recovers_the_truth() {
     }
 }
 
+/// The data of `cases/slow/evidence-rest-only.toml` (rest poses alone,
+/// noise seed `seed`) with `line` added under `[impact]`, reconstructed
+/// without profiles: the JSON answer (exit 0 asserted).
+fn rest_only_with_impact_line(name: &str, seed: &str, line: &str) -> serde_json::Value {
+    let out = tmp(name);
+    write_rest_case(&out, "0.05", seed, &["--evidence-only"]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let anchor = "[impact]\nnormal = 10.0\n";
+    assert!(text.contains(anchor), "{text}");
+    std::fs::write(&out, text.replace(anchor, &format!("{anchor}{line}\n"))).unwrap();
+    let o = run(&[
+        "reconstruct",
+        out.to_str().unwrap(),
+        "--no-profile",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 /// A restitution given as data with rest poses alone (`[impact] restitution
 /// = 0.0` added to the data of `cases/slow/evidence-rest-only.toml`; the
 /// truth's impulse has e ≈ 0.1, so 0 is a misspecification the data pull
@@ -396,23 +416,7 @@ fn rest_poses_alone_round_trip_recovers_the_truth() {
 /// constraint"); now about 1 s.
 #[test]
 fn rest_poses_with_a_restitution_given_hold_the_energy_constraint() {
-    let out = tmp("rest-only-restitution-0.toml");
-    write_rest_case(&out, "0.05", "1", &["--evidence-only"]);
-    let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.contains("[impact]\nnormal = 10.0\n"), "{text}");
-    let text = text.replace(
-        "[impact]\nnormal = 10.0\n",
-        "[impact]\nnormal = 10.0\nrestitution = 0.0\n",
-    );
-    std::fs::write(&out, text).unwrap();
-    let o = run(&[
-        "reconstruct",
-        out.to_str().unwrap(),
-        "--no-profile",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = rest_only_with_impact_line("rest-only-restitution-0.toml", "1", "restitution = 0.0");
     assert_eq!(r["status"], "converged", "{r}");
     let active: Vec<&str> = r["active_constraints"]
         .as_array()
@@ -455,23 +459,11 @@ fn rest_poses_with_a_restitution_given_hold_the_energy_constraint() {
 /// χ² 387, 25.4 and 23.1 m/s, after 80–120 s.
 #[test]
 fn rest_poses_with_a_restitution_measured_find_the_answer() {
-    let out = tmp("rest-only-restitution-measured.toml");
-    write_rest_case(&out, "0.05", "1", &["--evidence-only"]);
-    let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.contains("[impact]\nnormal = 10.0\n"), "{text}");
-    let text = text.replace(
-        "[impact]\nnormal = 10.0\n",
-        "[impact]\nnormal = 10.0\nrestitution = { value = 0.1, sigma = 0.05 }\n",
+    let r = rest_only_with_impact_line(
+        "rest-only-restitution-measured.toml",
+        "1",
+        "restitution = { value = 0.1, sigma = 0.05 }",
     );
-    std::fs::write(&out, text).unwrap();
-    let o = run(&[
-        "reconstruct",
-        out.to_str().unwrap(),
-        "--no-profile",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["status"], "converged", "{r}");
     let chi2 = r["chi2"].as_f64().unwrap();
     assert!((chi2 - 6.463).abs() < 0.01, "χ² {chi2}");
@@ -498,23 +490,11 @@ fn rest_poses_with_a_restitution_measured_find_the_answer() {
 /// gave 3.184 after 4 s).
 #[test]
 fn rest_poses_with_a_restitution_given_keep_the_better_restoration() {
-    let out = tmp("rest-only-restitution-0-seed-4.toml");
-    write_rest_case(&out, "0.05", "4", &["--evidence-only"]);
-    let text = std::fs::read_to_string(&out).unwrap();
-    let text = text.replace(
-        "[impact]\nnormal = 10.0\n",
-        "[impact]\nnormal = 10.0\nrestitution = 0.0\n",
+    let r = rest_only_with_impact_line(
+        "rest-only-restitution-0-seed-4.toml",
+        "4",
+        "restitution = 0.0",
     );
-    assert!(text.contains("restitution = 0.0"), "{text}");
-    std::fs::write(&out, text).unwrap();
-    let o = run(&[
-        "reconstruct",
-        out.to_str().unwrap(),
-        "--no-profile",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["status"], "converged", "{r}");
     let chi2 = r["chi2"].as_f64().unwrap();
     assert!(chi2 < 3.19, "χ² {chi2}: the worse local optimum");
