@@ -403,6 +403,19 @@ fn rest_only_with_impact_line(name: &str, seed: &str, line: &str) -> serde_json:
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
+/// Both speeds of answer `r` within 5·10⁻³ m/s of `expected` (this build's
+/// answer, pinned) and their 95 % intervals holding the truth (20, 15 m/s).
+fn assert_speeds(r: &serde_json::Value, expected: [f64; 2]) {
+    let vehicles = r["vehicles"].as_array().unwrap();
+    for ((v, truth), expected) in vehicles.iter().zip([20.0, 15.0]).zip(expected) {
+        let s = v["speed"]["value"].as_f64().unwrap();
+        assert!((s - expected).abs() < 5e-3, "{s} vs {expected}");
+        let ci = v["speed"]["ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
+    }
+}
+
 /// A restitution given as data with rest poses alone (`[impact] restitution
 /// = 0.0` added to the data of `cases/slow/evidence-rest-only.toml`; the
 /// truth's impulse has e ≈ 0.1, so 0 is a misspecification the data pull
@@ -434,18 +447,7 @@ fn rest_poses_with_a_restitution_given_hold_the_energy_constraint() {
     );
     let e = r["restitution"].as_f64().unwrap();
     assert!(e.abs() <= 1e-6, "{e}");
-    for (v, (truth, expected)) in r["vehicles"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip([(20.0, 20.842), (15.0, 14.503)])
-    {
-        let s = v["speed"]["value"].as_f64().unwrap();
-        assert!((s - expected).abs() < 5e-3, "{s} vs {expected}");
-        let ci = v["speed"]["ci95"].as_array().unwrap();
-        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
-        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
-    }
+    assert_speeds(&r, [20.842, 14.503]);
 }
 
 /// A restitution measured beside rest poses alone (`restitution = { value =
@@ -467,18 +469,7 @@ fn rest_poses_with_a_restitution_measured_find_the_answer() {
     assert_eq!(r["status"], "converged", "{r}");
     let chi2 = r["chi2"].as_f64().unwrap();
     assert!((chi2 - 6.463).abs() < 0.01, "χ² {chi2}");
-    for (v, (truth, expected)) in r["vehicles"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip([(20.0, 20.474), (15.0, 14.362)])
-    {
-        let s = v["speed"]["value"].as_f64().unwrap();
-        assert!((s - expected).abs() < 5e-3, "{s} vs {expected}");
-        let ci = v["speed"]["ci95"].as_array().unwrap();
-        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
-        assert!(lo <= truth && truth <= hi, "{truth} outside [{lo}, {hi}]");
-    }
+    assert_speeds(&r, [20.474, 14.362]);
 }
 
 /// Seed 4 of the same data with `restitution = 0.0`: the energy constraint
