@@ -943,8 +943,9 @@ kind = "fixed"
             // Restitution and μ/μ₀.
             assert_eq!(check(&p, &[], &q), 2, "{text}");
             // The angular form (what `Problem::from_case` picks for a measured
-            // restitution): the impulse direction φ outer, speeds and |S| inner.
-            let angular = Problem::from_case(&case).unwrap();
+            // restitution where a heading is unknown): the impulse direction
+            // φ outer, speeds and |S| inner.
+            let angular = p.angular();
             assert!(!angular.cartesian);
             let s = q[q.len() - 2].hypot(q[q.len() - 1]);
             let mut qa = q[..q.len() - 2].to_vec();

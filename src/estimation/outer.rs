@@ -442,7 +442,7 @@ impl OuterCost<'_> {
             }
         };
         let tol = |q: &DVector<f64>| 1e-9 * (1.0 + p.energy_before(&p.state(outer, q.as_slice())));
-        let convex_steps = energy && rest_problem(p);
+        let convex_steps = energy && (rest_problem(p) || scene_cartesian(p));
         // A start that gains energy, with rest poses: both restorations, the
         // better admissible end kept ([`Restoration`]); where neither is
         // admissible, on as below (its fallbacks).
@@ -688,6 +688,92 @@ impl OuterCost<'_> {
         self.inner_for(&self.to_outer(u).0)
     }
 
+    /// The inner block solved from `q` where nothing is outer.
+    fn inner_from(&self, q: DVector<f64>) -> InnerSolution {
+        *self.last.borrow_mut() = Some((Vec::new(), q));
+        self.inner_for(&[])
+    }
+
+    /// An inner solution of a problem with nothing outer, moved off a
+    /// symmetric point where the data see an impulse component only to
+    /// second order. At S_t = 0 or S_b = 0 exactly (the nominal start, a
+    /// grid cell at φ = 0 or ψ = 0) a measurement that depends on the
+    /// component only through |S| or an energy (crush energy) has no
+    /// gradient along it, and Gauss–Newton cannot leave: found by fuzzing a
+    /// car into a pole with crush energy and run-out, which ended at χ² 0.31
+    /// with S_b = 0 where S_b = 2.9 kN·s fits exactly; and a barrier with
+    /// crush energy and |S| alone, whose exact fits form a curve along which
+    /// the speed moves, but which at S_t = S_b = 0 looked like a nuisance
+    /// that leaves the speed determined ("converged" where the data do not
+    /// decide). Each such component is held at a tenth of |S| and the rest
+    /// refitted (a free solve from there falls back: its steps resolve a
+    /// direction the data leave free towards the nominal point). Where the
+    /// held fit is better, the block is solved freely from it and the lower
+    /// end kept; where it fits as well and a speed moved, the held point is
+    /// the answer (a point of the flat set, where the identifiability
+    /// analysis sees that the speeds move with it). Where the component is a
+    /// true nuisance, the held fit is as good with the speeds unmoved, and
+    /// the symmetric point stays.
+    fn off_symmetry(&self, sol: InnerSolution, settings: &Settings) -> InnerSolution {
+        let p = self.problem;
+        if !sol.ok || !sol.chi2.is_finite() {
+            return sol;
+        }
+        let size = p
+            .impulse_on_vehicle2(&p.state(&[], sol.q.as_slice()))
+            .norm()
+            .max(1.0);
+        let speeds: Vec<usize> = (0..p.inner.len())
+            .filter(|&j| matches!(p.inner[j].kind, ParamKind::Speed(_)))
+            .collect();
+        let constraints: Vec<InnerConstraint> = p
+            .inner_constraints(&[])
+            .into_iter()
+            .map(|(_, c)| c)
+            .collect();
+        let mut best = sol;
+        for (j, b) in p.inner.iter().enumerate() {
+            if !matches!(b.kind, ParamKind::Impulse(1) | ParamKind::Impulse(2))
+                || best.q[j].abs() > 1e-9 * size
+            {
+                continue;
+            }
+            let value = (0.1 * size).clamp(b.lower, b.upper);
+            let held = p.with_fixed(b.kind, value);
+            let cost = OuterCost::new(&held, settings);
+            let mut rest = best.q.clone().remove_row(j);
+            *cost.last.borrow_mut() = Some((Vec::new(), rest.clone()));
+            let fit = cost.inner_for(&[]);
+            if !fit.ok || !fit.chi2.is_finite() {
+                continue;
+            }
+            rest.copy_from(&fit.q);
+            let q = rest.insert_row(j, value);
+            if fit.chi2 < best.chi2 - 1e-9 * (1.0 + best.chi2) {
+                let end = self.inner_from(q);
+                if end.ok && end.chi2 < best.chi2 {
+                    best = end;
+                }
+                continue;
+            }
+            let moved = speeds
+                .iter()
+                .any(|&i| (q[i] - best.q[i]).abs() > 1e-6 * (1.0 + best.q[i].abs()));
+            if moved && fit.chi2 <= best.chi2 + 1e-6 * (1.0 + best.chi2) {
+                let (active, active_constraints) = inner::activity(&q, &p.inner, &constraints);
+                best = InnerSolution {
+                    q,
+                    chi2: fit.chi2,
+                    active,
+                    active_constraints,
+                    ..fit
+                };
+            }
+        }
+        *self.last.borrow_mut() = Some((Vec::new(), best.q.clone()));
+        best
+    }
+
     fn chi2(&self, u: &[f64]) -> f64 {
         let (outer, excess) = self.to_outer(u);
         let sol = self.inner_for(&outer);
@@ -914,7 +1000,9 @@ pub fn search_with(problem: &Problem, settings: &Settings, method: Local) -> Sea
 /// speeds and |S|, as with a restitution given), where the angular form's
 /// SQP crawls (`docs/inverse.md`, "The energy constraint").
 fn needs_angular(problem: &Problem, found: &Search) -> bool {
-    problem.cartesian && (!found.inner.ok || (found.energy_active && !rest_problem(problem)))
+    problem.cartesian
+        && (!found.inner.ok
+            || (found.energy_active && !rest_problem(problem) && !scene_cartesian(problem)))
 }
 
 /// The better admissible of a Cartesian answer and an angular one, as an
@@ -995,63 +1083,15 @@ fn add(a: Counters, b: Counters) -> Counters {
 fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
     let cost = OuterCost::new(problem, settings);
     // Nothing outer (headings known, the impulse Cartesian): the inner
-    // block alone is the problem, solved exactly.
+    // block alone is the problem, solved exactly; with scene evidence from
+    // several starts.
     if problem.outer.is_empty() {
+        if scene_cartesian(problem) {
+            return scene_search(&cost, settings);
+        }
         return finish(&cost, Vec::new(), true, Counters::default());
     }
-    let nominal = cost.to_unit(
-        &problem
-            .outer
-            .iter()
-            .map(|p| problem.fixed.get(p.kind))
-            .collect::<Vec<_>>(),
-    );
-    let scan: Vec<usize> = (0..problem.outer.len())
-        .filter(|&j| problem.outer[j].scan)
-        .collect();
-    let d = scan.len();
-    let n = settings.grid_points[d.clamp(2, 4) - 2];
-    let cell = 1.0 / n as f64;
-    let centre = |idx: &[usize]| -> Vec<f64> {
-        let mut u = nominal.clone();
-        for (&j, &i) in scan.iter().zip(idx) {
-            u[j] = (i as f64 + 0.5) * cell;
-        }
-        u
-    };
-
-    // 1. Global scan over the unknowns; inputs with priors sit at their values.
-    cost.screening.set(true);
-    let mut table: Vec<(f64, Vec<usize>)> = grid(d, n)
-        .into_iter()
-        .map(|idx| (cost.chi2(&centre(&idx)), idx))
-        .collect();
-    cost.screening.set(false);
-    // A screened Gauss–Newton solution is no warm start for an exact one.
-    cost.last.borrow_mut().take();
-    // Stable order: cost, then grid index, so ties never depend on anything else.
-    table.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-
-    // 2. Distinct starts: Chebyshev distance ≥ 2 cells from every start taken.
-    let mut starts: Vec<Vec<usize>> = Vec::new();
-    for (_, idx) in &table {
-        if starts.len() >= settings.starts {
-            break;
-        }
-        let far = starts.iter().all(|s| {
-            s.iter()
-                .zip(idx)
-                .map(|(a, b)| a.abs_diff(*b))
-                .max()
-                .unwrap_or(0)
-                >= 2
-        });
-        if far {
-            starts.push(idx.clone());
-        }
-    }
-
-    let starts: Vec<Vec<f64>> = starts.iter().map(|s| centre(s)).collect();
+    let (starts, cell) = scan(&cost, settings);
 
     let mut counters = Counters::default();
     let steps: Vec<f64> = (0..problem.outer.len())
@@ -1158,6 +1198,139 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
     found
 }
 
+/// The global scan of `cost`'s problem: the grid over the scanned outer
+/// unknowns, inputs with priors at their values, ranked by the screened χ²,
+/// and the best cells at Chebyshev distance ≥ 2 from each other taken as
+/// starts (`Settings::starts`, unit coordinates); with the cell width.
+fn scan(cost: &OuterCost, settings: &Settings) -> (Vec<Vec<f64>>, f64) {
+    let problem = cost.problem;
+    let nominal = cost.to_unit(
+        &problem
+            .outer
+            .iter()
+            .map(|p| problem.fixed.get(p.kind))
+            .collect::<Vec<_>>(),
+    );
+    let scan: Vec<usize> = (0..problem.outer.len())
+        .filter(|&j| problem.outer[j].scan)
+        .collect();
+    let d = scan.len();
+    let n = settings.grid_points[d.clamp(2, 4) - 2];
+    let cell = 1.0 / n as f64;
+    let centre = |idx: &[usize]| -> Vec<f64> {
+        let mut u = nominal.clone();
+        for (&j, &i) in scan.iter().zip(idx) {
+            u[j] = (i as f64 + 0.5) * cell;
+        }
+        u
+    };
+
+    // 1. Global scan over the unknowns; inputs with priors sit at their values.
+    cost.screening.set(true);
+    let mut table: Vec<(f64, Vec<usize>)> = grid(d, n)
+        .into_iter()
+        .map(|idx| (cost.chi2(&centre(&idx)), idx))
+        .collect();
+    cost.screening.set(false);
+    // A screened Gauss–Newton solution is no warm start for an exact one.
+    cost.last.borrow_mut().take();
+    // Stable order: cost, then grid index, so ties never depend on anything else.
+    table.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+
+    // 2. Distinct starts: Chebyshev distance ≥ 2 cells from every start taken.
+    let mut starts: Vec<Vec<usize>> = Vec::new();
+    for (_, idx) in &table {
+        if starts.len() >= settings.starts {
+            break;
+        }
+        let far = starts.iter().all(|s| {
+            s.iter()
+                .zip(idx)
+                .map(|(a, b)| a.abs_diff(*b))
+                .max()
+                .unwrap_or(0)
+                >= 2
+        });
+        if far {
+            starts.push(idx.clone());
+        }
+    }
+
+    let starts: Vec<Vec<f64>> = starts.iter().map(|s| centre(s)).collect();
+
+    (starts, cell)
+}
+
+/// The search where nothing is outer and the inner block holds scene
+/// evidence ([`scene_cartesian`]): Gauss–Newton of the inner block from its
+/// nominal start and from the best directions of the angular form's global
+/// scan (each cell's screened inner solution, the impulse turned into
+/// Cartesian components), the best admissible end the answer. The angular
+/// form's own search ran local outer runs from the same cells; here each
+/// run moves the direction within the inner block, and the answer is one
+/// inner solve that every refit can start from.
+fn scene_search(cost: &OuterCost, settings: &Settings) -> Search {
+    let problem = cost.problem;
+    let angular = problem.angular();
+    let screen = OuterCost::new(&angular, settings);
+    let (cells, _) = scan(&screen, settings);
+    screen.screening.set(true);
+    let starts: Vec<DVector<f64>> = cells
+        .iter()
+        .filter_map(|u| {
+            screen.last.borrow_mut().take();
+            let (outer, _) = screen.to_outer(u);
+            let sol = screen.inner_for(&outer);
+            (sol.ok && sol.chi2.is_finite()).then(|| {
+                let s = angular.state(&outer, sol.q.as_slice());
+                DVector::from_vec(problem.values(&s).1)
+            })
+        })
+        .collect();
+    screen.screening.set(false);
+    let mut ends = vec![cost.inner_for(&[])];
+    for q in &starts {
+        ends.push(cost.inner_from(q.clone()));
+    }
+    let counters = Counters {
+        evaluations: screen.evaluations.get(),
+        qp_solves: screen.qp_solves.get(),
+        local_runs: ends.len(),
+        iterations: 0,
+    };
+    let admissible = |s: &InnerSolution| s.ok && s.chi2.is_finite();
+    // The first end within round-off of the lowest χ² (the nominal start's
+    // first): where a direction is a nuisance its ends differ by round-off
+    // alone, and the choice must not depend on it.
+    let lowest = ends
+        .iter()
+        .filter(|s| admissible(s))
+        .map(|s| s.chi2)
+        .fold(f64::INFINITY, f64::min);
+    let best = ends
+        .iter()
+        .position(|s| admissible(s) && s.chi2 <= lowest + 1e-9 * (1.0 + lowest));
+    let Some(best) = best else {
+        return finish_with(cost, Vec::new(), ends.swap_remove(0), true, counters);
+    };
+    let chosen = cost.off_symmetry(ends[best].clone(), settings);
+    let scale = 1.0 + chosen.q.amax();
+    let alternatives = ends
+        .iter()
+        .enumerate()
+        .filter(|(j, s)| {
+            *j != best
+                && admissible(s)
+                && s.chi2 <= chosen.chi2 + super::stats::DELTA_CHI2_1_95
+                && (&s.q - &chosen.q).amax() > 1e-6 * scale
+        })
+        .map(|(_, s)| (Vec::new(), s.clone()))
+        .collect();
+    let mut found = finish_with(cost, Vec::new(), chosen, true, counters);
+    found.alternatives = alternatives;
+    found
+}
+
 /// One local run where rest poses are measured (`docs/trajectory.md`, "The
 /// search with rest poses"): Levenberg–Marquardt on the straight-line
 /// stand-in (no trajectory simulated), then, from where it converged (else
@@ -1207,14 +1380,28 @@ fn refine_with(
     // With rest poses a cold start inverts every trajectory on every turn
     // count (seconds): a profile point or Monte Carlo sample starts its
     // inner block from the known optimum instead.
-    let warm = near.filter(|_| rest_problem(problem)).map(|s| {
-        let mut s = *s;
-        for (p, v) in problem.outer.iter().zip(start) {
-            s.set(p.kind, *v);
-        }
-        DVector::from_vec(problem.values(&s).1)
-    });
+    let warm = near
+        .filter(|_| rest_problem(problem) || scene_cartesian(problem))
+        .map(|s| {
+            let mut s = *s;
+            for (p, v) in problem.outer.iter().zip(start) {
+                s.set(p.kind, *v);
+            }
+            DVector::from_vec(problem.values(&s).1)
+        });
     let found = refine_in(problem, settings, start, warm);
+    // Scene evidence with nothing outer: where the refit from the optimum
+    // finds no admissible block, the search's own starts; a local refinement
+    // in the angular form ran Nelder–Mead for seconds there (found by
+    // fuzzing: a θ profile point next to where the held direction leaves
+    // no fit, 3.2 s for the same inadmissible end).
+    if scene_cartesian(problem) {
+        if found.inner.ok {
+            return found;
+        }
+        let again = search_in(problem, settings, Local::LevenbergMarquardt);
+        return if again.inner.ok { again } else { found };
+    }
     if !needs_angular(problem, &found) {
         return found;
     }
@@ -1243,6 +1430,20 @@ fn rest_problem(problem: &Problem) -> bool {
     problem.rest_models.iter().any(Option::is_some)
 }
 
+/// Whether `problem` is scene evidence without rest poses in the Cartesian
+/// form with nothing outer (both headings known): its inner block is not
+/// convex in the impulse, so the search starts it from the angular form's
+/// grid ([`scene_search`]), a refit from the known optimum, and its energy
+/// constraint is kept by convex restrictions, as with rest poses: each solve
+/// ends at a local optimum of the whole problem, with no outer search left
+/// to check it against.
+pub(crate) fn scene_cartesian(problem: &Problem) -> bool {
+    problem.cartesian
+        && problem.outer.is_empty()
+        && !rest_problem(problem)
+        && problem.has_nonlinear_inner()
+}
+
 /// [`refine`] in the problem's own parameterisation.
 fn refine_in(
     problem: &Problem,
@@ -1255,6 +1456,10 @@ fn refine_in(
         *cost.last.borrow_mut() = Some((start.to_vec(), q));
     }
     if problem.outer.is_empty() {
+        if scene_cartesian(problem) {
+            let sol = cost.off_symmetry(cost.inner_for(&[]), settings);
+            return finish_with(&cost, Vec::new(), sol, true, Counters::default());
+        }
         return finish(&cost, Vec::new(), true, Counters::default());
     }
     let u = cost.to_unit(start);
@@ -1487,10 +1692,22 @@ fn polish(
 }
 
 /// The outcome at unit coordinates `u`.
-fn finish(cost: &OuterCost, u: Vec<f64>, converged: bool, mut counters: Counters) -> Search {
+fn finish(cost: &OuterCost, u: Vec<f64>, converged: bool, counters: Counters) -> Search {
+    let u = clamp_unit(&u);
+    let inner = cost.inner_at(&u);
+    finish_with(cost, u, inner, converged, counters)
+}
+
+/// [`finish`] with the inner solution at `u` already solved.
+fn finish_with(
+    cost: &OuterCost,
+    u: Vec<f64>,
+    mut inner: InnerSolution,
+    converged: bool,
+    mut counters: Counters,
+) -> Search {
     let problem = cost.problem;
-    let mut u = clamp_unit(&u);
-    let mut inner = cost.inner_at(&u);
+    let mut u = u;
     // A solve at the same outer point from another warm start can end in a
     // worse inner minimum (found in Monte Carlo refits of `evidence-edr`:
     // χ² 8.1 in the local search, 3306 when solved again for the answer):

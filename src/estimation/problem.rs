@@ -616,7 +616,18 @@ impl Problem {
                 Observable::Rest { .. } | Observable::Mark { .. }
             )
         });
+        // With both headings known as well nothing is outer in the
+        // Cartesian form: its inner block is started from the angular grid's
+        // best directions (`outer::search`, "scene starts"), which covers the
+        // same branches, and every refit (profile point, Monte Carlo sample)
+        // is one inner solve from the optimum instead of an outer search
+        // (`docs/inverse.md`, "Parameterisation"). Not for the planar
+        // model's friction rows: their side of the slip is chosen once per
+        // outer point from the affine measurements, which scene evidence
+        // alone does not have (found by fuzzing: every start ended at zero
+        // speeds, χ² 4564, where the angular form's grid fits at 0.71).
         let scene = !rest
+            && (!problem.outer.is_empty() || problem.critical_bounds.is_some())
             && problem
                 .measurements
                 .iter()

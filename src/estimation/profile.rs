@@ -49,6 +49,9 @@ struct Held<'a> {
     start: Vec<f64>,
     /// The optimum, a full state (the start of an angular refit).
     point: State,
+    /// The optimum and the search's other minima within Δχ² = 3.84, full
+    /// states: the starts of the check where nothing is outer.
+    minima: Vec<State>,
     chi2_min: f64,
 }
 
@@ -92,15 +95,42 @@ impl Held<'_> {
     /// local refit that misses the held problem's optimum (another valley
     /// of the outer search, an inner block that does not settle) would
     /// otherwise end the interval too early, confident and wrong.
+    ///
+    /// Where nothing is outer and the inner block holds scene evidence
+    /// ([`outer::scene_cartesian`]), the check refits from the optimum and
+    /// from each of the search's other minima within Δχ² = 3.84 instead: a
+    /// held point with Δχ² < 3.84 lies in the region {Δχ² < 3.84} of the
+    /// whole problem, each part of which holds one of those minima, and a
+    /// valley whose minimum lies higher cannot reach below 3.84. The full
+    /// search (its global scan costs as much as the rest of the profile)
+    /// only where none of those refits is admissible.
     fn delta_checked(&self, value: f64) -> (f64, Search) {
         let (d, s) = self.delta(value);
         if d < DELTA_CHI2_95 {
             return (d, s);
         }
         let p = self.problem.with_fixed(self.kind, value);
+        let mut best = (d, s);
+        if outer::scene_cartesian(&p) {
+            for m in &self.minima {
+                let mut near = *m;
+                near.set(self.kind, value);
+                let r = outer::refine_near(&p, self.settings, &[], &near);
+                let dr = self.score(&p, &r);
+                if dr < best.0 {
+                    best = (dr, r);
+                }
+            }
+            if best.0.is_finite() {
+                return best;
+            }
+        }
         let g = outer::search(&p, self.settings);
         let dg = self.score(&p, &g);
-        if dg < d { (dg, g) } else { (d, s) }
+        if dg < best.0 {
+            best = (dg, g);
+        }
+        best
     }
 
     fn delta(&self, value: f64) -> (f64, Search) {
@@ -171,6 +201,14 @@ pub fn profile(
         .unwrap_or(0.01 * range)
         .min(0.1 * range)
         .max(1e-9);
+    let minima: Vec<State> = std::iter::once(state)
+        .chain(
+            point
+                .alternatives
+                .iter()
+                .map(|(o, sol)| problem.state(o, sol.q.as_slice())),
+        )
+        .collect();
     let mut curve = vec![(v0, 0.0)];
     let mut ends = [(v0, false), (v0, false)];
     for (side, dir) in [(0usize, -1.0f64), (1, 1.0)] {
@@ -185,6 +223,7 @@ pub fn profile(
             settings,
             start: point.outer.clone(),
             point: state,
+            minima: minima.clone(),
             chi2_min: point.inner.chi2,
         };
         for k in 1..=60 {
@@ -238,6 +277,7 @@ pub fn profile(
                         settings,
                         start: from.start.clone(),
                         point: from.point,
+                        minima: Vec::new(),
                         chi2_min: point.inner.chi2,
                     },
                     BrentRoot::new(a, b, 1e-6 * step.max(1e-12)),
