@@ -269,3 +269,168 @@ fn shipped_evidence_cases() {
         }
     }
 }
+
+/// `cases/forward-{template}.toml`'s collision written as a case with
+/// noise-free `kinds` of evidence alone (no post-impact velocities), `|S|`
+/// measured where `impulse_sigma` is given; `edit` changes the raw case
+/// before it is read.
+fn template_evidence_case(
+    template: &str,
+    kinds: &[EvidenceKind],
+    impulse_sigma: Option<f64>,
+    edit: impl FnOnce(&mut precrash::case::raw::RawCase),
+) -> (Case, Collision) {
+    let fwd = case::read(Path::new(&format!("cases/forward-{template}.toml"))).unwrap();
+    let (collision, _) = forward::collision(&fwd).unwrap();
+    let opts = SyntheticOptions {
+        noise: 0.0,
+        sigma: 0.05,
+        impulse_sigma,
+        speed_bounds: (0.0, 60.0),
+        free_headings: vec![],
+        heading_window_deg: 60.0,
+        seed: 5,
+    };
+    let mut raw = synthetic_case(&fwd, &collision, &opts);
+    add_evidence(
+        &mut raw,
+        &collision,
+        &EvidenceOptions {
+            kinds: kinds.to_vec(),
+            keep_after: false,
+            drag: (0.7, 0.05),
+            grade: 0.0,
+            noise: false,
+            seed: 6,
+        },
+    );
+    edit(&mut raw);
+    let text = toml::to_string(&raw).unwrap();
+    (
+        case::from_str(&text, Path::new("template.toml")).unwrap(),
+        collision,
+    )
+}
+
+/// With both headings known, scene evidence is fitted in the Cartesian form
+/// with nothing outer, started from the angular form's grid
+/// (`docs/inverse.md`, "Unknowns and their parameterisation"). A second
+/// method: the angular form of the same problem, searched over the impulse
+/// direction as before, gives the same χ², speeds and 95 % speed profiles
+/// on every shipped evidence case.
+#[test]
+fn scene_evidence_in_the_cartesian_form_agrees_with_the_angular_search() {
+    use precrash::estimation::{ParamKind, Target};
+    use precrash::internals::{outer, problem::Problem, profile};
+    let settings = Settings::default();
+    for name in ["runout", "edr", "ees", "runout-edr"] {
+        let path = format!("cases/evidence-{name}.toml");
+        let case = case::read(Path::new(&path)).unwrap();
+        let cartesian = Problem::from_case(&case).unwrap();
+        assert!(cartesian.cartesian && cartesian.outer.is_empty(), "{path}");
+        let angular = cartesian.angular();
+        let (c, a) = (
+            outer::search(&cartesian, &settings),
+            outer::search(&angular, &settings),
+        );
+        assert!(c.inner.ok && a.inner.ok, "{path}");
+        assert!(
+            (c.inner.chi2 - a.inner.chi2).abs() <= 1e-6 * (1.0 + a.inner.chi2),
+            "{path}: χ² {} vs {}",
+            c.inner.chi2,
+            a.inner.chi2
+        );
+        let sc = cartesian.state(&c.outer, c.inner.q.as_slice());
+        let sa = angular.state(&a.outer, a.inner.q.as_slice());
+        for i in 0..2 {
+            assert!(
+                (sc.speeds[i] - sa.speeds[i]).abs() < 1e-4,
+                "{path}: speed {i} {} vs {}",
+                sc.speeds[i],
+                sa.speeds[i]
+            );
+            let t = Target::Param(ParamKind::Speed(i));
+            let pc = profile::profile(&cartesian, &c, t, Some(0.5), &settings).unwrap();
+            let pa = profile::profile(&angular, &a, t, Some(0.5), &settings).unwrap();
+            let (x, y) = (pc.interval.unwrap(), pa.interval.unwrap());
+            assert!(
+                (x.0 - y.0).abs() < 2e-3 && (x.1 - y.1).abs() < 2e-3,
+                "{path}: speed {i} profile {x:?} vs {y:?}"
+            );
+        }
+    }
+}
+
+/// A symmetric point: a car into a pole with its run-out, rotation,
+/// departure and crush energy alone, the crush energy 19 % below the
+/// truth's (an EES 10 % low). The plan-view evidence fixes the speed and
+/// S_n, S_t; the lower dissipated energy is fitted exactly by a vertical
+/// impulse, which raises the post-impact energy by S_b²/2m and the pitch and
+/// roll energies. At S_b = 0 the crush energy has no gradient along S_b
+/// (it is even in S_b with the contact point at z = 0), so a Gauss–Newton
+/// run from there stays (found by fuzzing: χ² 0.31 at S_b = 0); the
+/// answer is the exact fit, with the speed the plan-view evidence gives.
+#[test]
+fn a_crush_energy_below_the_plan_view_fit_is_met_by_a_vertical_impulse() {
+    use precrash::internals::{outer, problem::Problem};
+    let (case, collision) =
+        template_evidence_case("pole", &[Ees, Runout, Rotation, Departure], None, |raw| {
+            let v = &mut raw.vehicles.as_mut().unwrap()[0];
+            let ees = v.ees.as_mut().unwrap().as_table_mut().unwrap();
+            let value = ees["value"].as_float().unwrap();
+            ees.insert("value".into(), toml::Value::Float(0.9 * value));
+        });
+    let problem = Problem::from_case(&case).unwrap();
+    let found = outer::search(&problem, &Settings::default());
+    assert!(found.inner.ok);
+    assert!(found.inner.chi2 < 1e-8, "χ² {}", found.inner.chi2);
+    let s = problem.state(&found.outer, found.inner.q.as_slice());
+    let truth = truth_speeds(&collision)[0];
+    assert!(
+        (s.speeds[0] - truth).abs() < 1e-3,
+        "{} vs {truth}",
+        s.speeds[0]
+    );
+    // ½ m EES² is 19 % below the truth's dissipated energy; the vertical
+    // impulse carries the difference (hundreds of N·s at least).
+    let sb = problem.impulse_on_vehicle2(&s).z;
+    assert!(sb.abs() > 300.0, "S_b {sb}");
+}
+
+/// A barrier with crush energy and |S| alone: two measurements of the
+/// speed, S_n, S_t and S_b. At S_t = S_b = 0 both are exact and S_t, S_b
+/// look like nuisances that leave the speed determined, but a vertical
+/// impulse moves the speed of the exact fit (its square adds to |S| and to
+/// the post-impact energy): the data do not decide the speed, and the answer
+/// says so instead of "converged" (found by fuzzing).
+#[test]
+fn crush_energy_and_impulse_magnitude_alone_do_not_fix_a_barrier_speed() {
+    let (case, _) = template_evidence_case("barrier", &[Ees], Some(500.0), |_| {});
+    let r = estimation::reconstruct(&case, &Settings::default()).unwrap();
+    assert_eq!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
+}
+
+/// The planar model keeps the angular form with scene evidence alone (its
+/// friction rows take their side of the slip from the affine measurements,
+/// which evidence alone does not have: every Cartesian start ended at zero
+/// speeds, found by fuzzing), and recovers the truth from noise-free
+/// run-outs, rotations and departures.
+#[test]
+fn planar_scene_evidence_keeps_the_angular_form() {
+    use precrash::internals::problem::Problem;
+    let (case, collision) =
+        template_evidence_case("planar", &[Runout, Rotation, Departure], None, |_| {});
+    assert!(!Problem::from_case(&case).unwrap().cartesian);
+    let r = estimation::reconstruct(&case, &Settings::default()).unwrap();
+    assert_eq!(r.status, Status::Converged, "{}", r.status_detail);
+    let truth = truth_speeds(&collision);
+    for i in 0..2 {
+        let e = &r.vehicles[i].speed;
+        assert!(
+            (e.value - truth[i]).abs() < 1e-3,
+            "speed {i} {} vs {}",
+            e.value,
+            truth[i]
+        );
+    }
+}
