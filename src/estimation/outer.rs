@@ -1293,10 +1293,8 @@ fn scene_search(cost: &OuterCost, settings: &Settings) -> Search {
         ends.push(cost.inner_from(q.clone()));
     }
     let counters = Counters {
-        evaluations: screen.evaluations.get(),
-        qp_solves: screen.qp_solves.get(),
         local_runs: ends.len(),
-        iterations: 0,
+        ..Counters::default()
     };
     let admissible = |s: &InnerSolution| s.ok && s.chi2.is_finite();
     // The first end within round-off of the lowest χ² (the nominal start's
@@ -1327,6 +1325,9 @@ fn scene_search(cost: &OuterCost, settings: &Settings) -> Search {
         .map(|(_, s)| (Vec::new(), s.clone()))
         .collect();
     let mut found = finish_with(cost, Vec::new(), chosen, true, counters);
+    // `finish_with` counts this cost's solves; the scan's come on top.
+    found.counters.evaluations += screen.evaluations.get();
+    found.counters.qp_solves += screen.qp_solves.get();
     found.alternatives = alternatives;
     found
 }
@@ -1430,13 +1431,14 @@ fn rest_problem(problem: &Problem) -> bool {
     problem.rest_models.iter().any(Option::is_some)
 }
 
-/// Whether `problem` is scene evidence without rest poses in the Cartesian
-/// form with nothing outer (both headings known): its inner block is not
-/// convex in the impulse, so the search starts it from the angular form's
-/// grid ([`scene_search`]), a refit from the known optimum, and its energy
-/// constraint is kept by convex restrictions, as with rest poses: each solve
-/// ends at a local optimum of the whole problem, with no outer search left
-/// to check it against.
+/// Whether `problem` is in the Cartesian form with nothing outer (both
+/// headings known), without rest poses, and with measurements that are not
+/// affine in its inner block (scene evidence; also a measured |S| or a prior
+/// on θ): its inner block is not convex, so the search starts it from the
+/// angular form's grid ([`scene_search`]), a refit from the known optimum,
+/// and its energy constraint is kept by convex restrictions, as with rest
+/// poses: each solve ends at a local optimum of the whole problem, with no
+/// outer search left to check it against.
 pub(crate) fn scene_cartesian(problem: &Problem) -> bool {
     problem.cartesian
         && problem.outer.is_empty()
