@@ -731,6 +731,22 @@ impl OuterCost<'_> {
             .into_iter()
             .map(|(_, c)| c)
             .collect();
+        // The held point as a solution of the full problem, where it is one
+        // (every bound, row, the friction cone and the energy balance).
+        let whole = |q: DVector<f64>, fit: &InnerSolution| -> Option<InnerSolution> {
+            (inner::feasible(&q, &p.inner, &constraints, self.cone.as_ref())
+                && !self.energy_gained(&[], &q))
+            .then(|| {
+                let (active, active_constraints) = inner::activity(&q, &p.inner, &constraints);
+                InnerSolution {
+                    q,
+                    chi2: fit.chi2,
+                    active,
+                    active_constraints,
+                    ..fit.clone()
+                }
+            })
+        };
         let mut best = sol;
         for (j, b) in p.inner.iter().enumerate() {
             if !matches!(b.kind, ParamKind::Impulse(1) | ParamKind::Impulse(2))
@@ -740,34 +756,47 @@ impl OuterCost<'_> {
             }
             let value = (0.1 * size).clamp(b.lower, b.upper);
             let held = p.with_fixed(b.kind, value);
+            // A held problem without the rows that need every component in
+            // the block (the friction cone; S_t of a held azimuth) would test
+            // another problem.
+            if (self.cone.is_some() && held.inner_cone().is_none())
+                || (p.held_azimuth.is_some() && b.kind == ParamKind::Impulse(1))
+            {
+                continue;
+            }
             let cost = OuterCost::new(&held, settings);
             let mut rest = best.q.clone().remove_row(j);
             *cost.last.borrow_mut() = Some((Vec::new(), rest.clone()));
             let fit = cost.inner_for(&[]);
+            self.evaluations
+                .set(self.evaluations.get() + cost.evaluations.get());
+            self.qp_solves
+                .set(self.qp_solves.get() + cost.qp_solves.get());
             if !fit.ok || !fit.chi2.is_finite() {
                 continue;
             }
             rest.copy_from(&fit.q);
-            let q = rest.insert_row(j, value);
+            let Some(at) = whole(rest.insert_row(j, value), &fit) else {
+                continue;
+            };
             if fit.chi2 < best.chi2 - 1e-9 * (1.0 + best.chi2) {
-                let end = self.inner_from(q);
-                if end.ok && end.chi2 < best.chi2 {
-                    best = end;
-                }
+                // Freed from there; the held point where that ends higher.
+                let end = self.inner_from(at.q.clone());
+                best = if end.ok && end.chi2.is_finite() && end.chi2 < at.chi2 {
+                    end
+                } else {
+                    at
+                };
                 continue;
             }
+            // A speed moved by more than the inner block's convergence
+            // leaves behind (10⁻⁴ relative: the flat sets found moved it by
+            // tenths of m/s) at the same χ².
             let moved = speeds
                 .iter()
-                .any(|&i| (q[i] - best.q[i]).abs() > 1e-6 * (1.0 + best.q[i].abs()));
-            if moved && fit.chi2 <= best.chi2 + 1e-6 * (1.0 + best.chi2) {
-                let (active, active_constraints) = inner::activity(&q, &p.inner, &constraints);
-                best = InnerSolution {
-                    q,
-                    chi2: fit.chi2,
-                    active,
-                    active_constraints,
-                    ..fit
-                };
+                .any(|&i| (at.q[i] - best.q[i]).abs() > 1e-4 * (1.0 + best.q[i].abs()));
+            if moved && at.chi2 <= best.chi2 + 1e-6 * (1.0 + best.chi2) {
+                best = at;
             }
         }
         *self.last.borrow_mut() = Some((Vec::new(), best.q.clone()));
@@ -1313,17 +1342,20 @@ fn scene_search(cost: &OuterCost, settings: &Settings) -> Search {
     };
     let chosen = cost.off_symmetry(ends[best].clone(), settings);
     let scale = 1.0 + chosen.q.amax();
-    let alternatives = ends
-        .iter()
-        .enumerate()
-        .filter(|(j, s)| {
-            *j != best
-                && admissible(s)
-                && s.chi2 <= chosen.chi2 + super::stats::DELTA_CHI2_1_95
-                && (&s.q - &chosen.q).amax() > 1e-6 * scale
-        })
-        .map(|(_, s)| (Vec::new(), s.clone()))
-        .collect();
+    // Other minima within 3.84: neither the answer, nor the end it was
+    // moved from (other starts stop at the same symmetric point), nor one
+    // taken already.
+    let mut taken = vec![chosen.q.clone(), ends[best].q.clone()];
+    let mut alternatives = Vec::new();
+    for s in &ends {
+        if admissible(s)
+            && s.chi2 <= chosen.chi2 + super::stats::DELTA_CHI2_1_95
+            && taken.iter().all(|q| (&s.q - q).amax() > 1e-6 * scale)
+        {
+            taken.push(s.q.clone());
+            alternatives.push((Vec::new(), s.clone()));
+        }
+    }
     let mut found = finish_with(cost, Vec::new(), chosen, true, counters);
     // `finish_with` counts this cost's solves; the scan's come on top.
     found.counters.evaluations += screen.evaluations.get();

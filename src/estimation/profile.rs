@@ -101,9 +101,11 @@ impl Held<'_> {
     /// from each of the search's other minima within Δχ² = 3.84 instead: a
     /// held point with Δχ² < 3.84 lies in the region {Δχ² < 3.84} of the
     /// whole problem, each part of which holds one of those minima, and a
-    /// valley whose minimum lies higher cannot reach below 3.84. The full
-    /// search (its global scan costs as much as the rest of the profile)
-    /// only where none of those refits is admissible.
+    /// valley whose minimum lies higher cannot reach below 3.84 (as far as
+    /// the search found every minimum). A refit that finds nothing
+    /// admissible runs the scene search itself (`outer::refine_near`); the
+    /// full search (which also tries the angular form) only where none of
+    /// them is admissible.
     fn delta_checked(&self, value: f64) -> (f64, Search) {
         let (d, s) = self.delta(value);
         if d < DELTA_CHI2_95 {
