@@ -618,10 +618,10 @@ impl Problem {
         });
         // With both headings known as well nothing is outer in the
         // Cartesian form: its inner block is started from the angular grid's
-        // best directions (`outer::search`, "scene starts"), which covers the
-        // same branches, and every refit (profile point, Monte Carlo sample)
-        // is one inner solve from the optimum instead of an outer search
-        // (`docs/inverse.md`, "Parameterisation"). Not for the planar
+        // best directions (`outer::scene_search`), which covers the same
+        // branches, and every refit (profile point, Monte Carlo sample) is
+        // one inner solve from the optimum instead of an outer search
+        // (`docs/inverse.md`, "Unknowns and their parameterisation"). Not for the planar
         // model's friction rows: their side of the slip is chosen once per
         // outer point from the affine measurements, which scene evidence
         // alone does not have (found by fuzzing: every start ended at zero
