@@ -434,3 +434,23 @@ fn planar_scene_evidence_keeps_the_angular_form() {
         );
     }
 }
+
+/// A barrier with its recorder's Δv and crush energy alone: the vertical
+/// impulse, which nothing in plan view sees, raises the speed of the exact
+/// fit at second order (S_b² adds to the post-impact energy), so the speed
+/// is not identified, and a measurement of S_b is among those named to pin
+/// it (found by fuzzing; the angular form's answer at ψ = 0 said
+/// "converged" on one seed of the same structure).
+#[test]
+fn edr_and_crush_energy_at_a_barrier_name_the_vertical_impulse() {
+    let (case, _) = template_evidence_case("barrier", &[Edr, Ees], None, |_| {});
+    let r = estimation::reconstruct(&case, &Settings::default()).unwrap();
+    assert_eq!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
+    assert!(
+        r.pins
+            .iter()
+            .any(|p| p.starts_with("the binormal impulse S_b")),
+        "{:?}",
+        r.pins
+    );
+}

@@ -1020,6 +1020,21 @@ pub fn assemble(
                 0.5,
             ));
         }
+        // The binormal impulse where it is an unknown of the block: seen by
+        // nothing in plan view, it moves the speed of a crush-energy fit at
+        // second order (S_b² adds to the post-impact energy; found by
+        // fuzzing a barrier with EDR and crush alone).
+        if problem
+            .inner
+            .iter()
+            .any(|p| p.kind == ParamKind::Impulse(2))
+        {
+            candidates.push((
+                "the binormal impulse S_b (σ 5 % of |S|, e.g. from roll and pitch rates with the contact points)".into(),
+                Box::new(|s: &State| s.impulse().ntb.z),
+                0.05 * mag,
+            ));
+        }
         let refs: Vec<uncertainty::Candidate> = candidates
             .iter()
             .map(|(n, f, s)| (n.clone(), f.as_ref(), *s))
