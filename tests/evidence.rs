@@ -41,32 +41,66 @@ fn evidence_case(
         if after.iter().any(|m| m.velocity.x.hypot(m.velocity.y) < 1.0) {
             continue;
         }
-        let opts = SyntheticOptions {
-            noise: if noise { 0.05 } else { 0.0 },
-            sigma: 0.05,
-            impulse_sigma: None,
-            speed_bounds: (0.0, 60.0),
-            free_headings: vec![],
-            heading_window_deg: 60.0,
-            seed: g.next_u64(),
-        };
-        let mut raw = synthetic_case(&fwd, &collision, &opts);
-        add_evidence(
-            &mut raw,
+        let seeds = [g.next_u64(), g.next_u64()];
+        let raw = written(
+            &fwd,
             &collision,
-            &EvidenceOptions {
-                kinds: kinds.to_vec(),
+            &Writing {
+                kinds,
                 keep_after,
-                drag: (0.7, 0.05),
-                grade: 0.02,
                 noise,
-                seed: g.next_u64(),
+                impulse_sigma: None,
+                grade: 0.02,
+                seeds,
             },
         );
         let text = toml::to_string(&raw).unwrap();
         let case = case::from_str(&text, Path::new("evidence.toml")).unwrap();
         return (case, collision);
     }
+}
+
+/// How [`written`] writes a collision as a case with evidence.
+struct Writing<'a> {
+    kinds: &'a [EvidenceKind],
+    /// Whether the post-impact velocities stay in the case.
+    keep_after: bool,
+    /// Noise σ 0.05 on the velocities and the evidence (σ 0.05 written).
+    noise: bool,
+    /// σ of a measured |S| (N·s), where one is written.
+    impulse_sigma: Option<f64>,
+    /// Grade along the run-outs.
+    grade: f64,
+    /// Seeds of the case's noise and of the evidence's.
+    seeds: [u64; 2],
+}
+
+/// `collision` of the forward case `fwd` written as a raw case with
+/// evidence (speeds within [0, 60] m/s, drag 0.7 ± 0.05).
+fn written(fwd: &Case, collision: &Collision, w: &Writing) -> precrash::case::raw::RawCase {
+    let opts = SyntheticOptions {
+        noise: if w.noise { 0.05 } else { 0.0 },
+        sigma: 0.05,
+        impulse_sigma: w.impulse_sigma,
+        speed_bounds: (0.0, 60.0),
+        free_headings: vec![],
+        heading_window_deg: 60.0,
+        seed: w.seeds[0],
+    };
+    let mut raw = synthetic_case(fwd, collision, &opts);
+    add_evidence(
+        &mut raw,
+        collision,
+        &EvidenceOptions {
+            kinds: w.kinds.to_vec(),
+            keep_after: w.keep_after,
+            drag: (0.7, 0.05),
+            grade: w.grade,
+            noise: w.noise,
+            seed: w.seeds[1],
+        },
+    );
+    raw
 }
 
 fn truth_speeds(c: &Collision) -> [f64; 2] {
@@ -282,26 +316,16 @@ fn template_evidence_case(
 ) -> (Case, Collision) {
     let fwd = case::read(Path::new(&format!("cases/forward-{template}.toml"))).unwrap();
     let (collision, _) = forward::collision(&fwd).unwrap();
-    let opts = SyntheticOptions {
-        noise: 0.0,
-        sigma: 0.05,
-        impulse_sigma,
-        speed_bounds: (0.0, 60.0),
-        free_headings: vec![],
-        heading_window_deg: 60.0,
-        seed: 5,
-    };
-    let mut raw = synthetic_case(&fwd, &collision, &opts);
-    add_evidence(
-        &mut raw,
+    let mut raw = written(
+        &fwd,
         &collision,
-        &EvidenceOptions {
-            kinds: kinds.to_vec(),
+        &Writing {
+            kinds,
             keep_after: false,
-            drag: (0.7, 0.05),
-            grade: 0.0,
             noise: false,
-            seed: 6,
+            impulse_sigma,
+            grade: 0.0,
+            seeds: [5, 6],
         },
     );
     edit(&mut raw);
