@@ -120,3 +120,51 @@ fn the_cartesian_form_finds_the_angular_optimum() {
         check(&case, &format!("synthetic {k}"));
     }
 }
+
+/// Where lines of action are fitted the search starts from the minima of
+/// the translational twin (`docs/inverse.md`, "Starts from the momentum
+/// balance"); the grid it replaces, run on its own
+/// (`Settings::physics_starts = false`), finds the same optimum with more
+/// inner solves: on Table 1 (the truck's heading unknown, |S| measured) and
+/// on synthetic cases with one or both contact points removed, a heading
+/// unknown or not, |S| measured or not.
+#[test]
+fn physics_starts_find_the_grids_optimum() {
+    let s = Settings::default();
+    let grid = Settings {
+        physics_starts: false,
+        ..Settings::default()
+    };
+    let check = |case: &precrash::case::Case, what: &str| {
+        let p = Problem::from_case(case).unwrap();
+        assert!(p.translational().is_some(), "{what}: no twin");
+        let fast = outer::search(&p, &s);
+        let slow = outer::search(&p, &grid);
+        same_optimum(&p, &fast, &p, &slow, what);
+        assert_eq!(fast.converged, slow.converged, "{what}");
+        assert!(
+            2 * fast.counters.evaluations < slow.counters.evaluations,
+            "{what}: {} inner solves against the grid's {}",
+            fast.counters.evaluations,
+            slow.counters.evaluations
+        );
+    };
+    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
+    check(&table1, "Table 1");
+    let mut g = SplitMix64::new(47);
+    for k in 0..6 {
+        let (mut case, _) = synthetic(
+            &mut g,
+            Setup {
+                noise: 0.02,
+                free_heading_1: k % 2 == 0,
+                impulse_sigma: (k % 3 != 2).then_some(100.0),
+            },
+        );
+        case.vehicles[0].body.contact = None;
+        if k >= 3 {
+            case.vehicles[1].body.contact = None;
+        }
+        check(&case, &format!("synthetic {k}"));
+    }
+}

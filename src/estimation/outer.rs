@@ -3,7 +3,10 @@
 //!
 //! 1. A deterministic grid over the outer box ranks the whole space (where
 //!    rest poses are measured, on the straight-line stand-in of the
-//!    trajectories);
+//!    trajectories); where lines of action are fitted, the minima of the
+//!    problem's translational twin (the momentum balance, only the headings
+//!    outer) are the starts instead, and the grid runs only where their
+//!    answer does not explain the data ([`physics_starts`]);
 //! 2. Levenberg–Marquardt on the projected residuals starts from the best
 //!    few *distinct* grid cells (where it does not settle, Nelder–Mead; with
 //!    rest poses, staged on the stand-in first and without Nelder–Mead,
@@ -856,6 +859,29 @@ fn local(
     settings: &Settings,
     counters: &mut Counters,
 ) -> (Vec<f64>, f64) {
+    local_to(cost, start, steps, settings, counters, LOCAL_SD)
+}
+
+/// Nelder–Mead's stopping rule in [`local`]: the simplex's costs agree to
+/// this fraction of the cost's scale `1 + χ²`. An absolute tolerance below
+/// the rounding of χ² itself (χ² ≳ 1 has an ulp of 10⁻¹⁶ relative) is never
+/// met and runs every local search to its iteration limit.
+const LOCAL_SD: f64 = 1e-14;
+
+/// The same in the polish of a Levenberg–Marquardt answer: a thousandth of
+/// [`CONVERGED_IMPROVEMENT`], so what it leaves cannot change the verdict
+/// on convergence (with `Settings::polish_iterations_per_dim`).
+const POLISH_SD: f64 = 1e-3 * CONVERGED_IMPROVEMENT;
+
+/// [`local`] with the stopping rule's fraction `sd`.
+fn local_to(
+    cost: &OuterCost,
+    start: &[f64],
+    steps: &[f64],
+    settings: &Settings,
+    counters: &mut Counters,
+    sd: f64,
+) -> (Vec<f64>, f64) {
     let d = start.len();
     let per_dim = if cost.problem.rest_models.iter().any(Option::is_some) {
         settings.rest_iterations_per_dim
@@ -874,13 +900,9 @@ fn local(
         };
         simplex.push(v);
     }
-    // Stop when the simplex's costs agree to 10⁻¹⁴ of the cost's scale: an
-    // absolute tolerance below the rounding of χ² itself (χ² ≳ 1 has an ulp
-    // of 10⁻¹⁶ relative) is never met and runs every local search to its
-    // iteration limit.
     let scale = 1.0 + cost.chi2(start).min(1e4);
     let solver = NelderMead::new(simplex)
-        .with_sd_tolerance(1e-14 * scale)
+        .with_sd_tolerance(sd * scale)
         .expect("a positive tolerance is valid");
     counters.local_runs += 1;
     match Executor::new(Lent(cost), solver)
@@ -1120,40 +1142,162 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         }
         return finish(&cost, Vec::new(), true, Counters::default());
     }
-    let (starts, cell) = scan(&cost, settings);
-
-    let mut counters = Counters::default();
-    let steps: Vec<f64> = (0..problem.outer.len())
-        .map(|j| {
-            if problem.outer[j].scan {
-                0.5 * cell
-            } else {
-                1.0 / 16.0
+    // Starts from the momentum balance where the problem has one
+    // ([`physics_starts`]); the grid where their answer does not explain
+    // the data, the better of both kept.
+    if method == Local::LevenbergMarquardt
+        && settings.physics_starts
+        && let Some((starts, twin)) = physics_starts(&cost, settings)
+    {
+        let cell = scan_cell(problem, settings);
+        let found = search_from(&cost, settings, method, &starts, cell, twin);
+        if explains(problem, settings, &found) {
+            return found;
+        }
+        let (starts, cell) = scan(&cost, settings);
+        let other = search_from(&cost, settings, method, &starts, cell, found.counters);
+        let improves = other.inner.ok
+            && (!found.inner.ok || other.inner.chi2 < found.inner.chi2 * (1.0 - 1e-12));
+        return if improves {
+            other
+        } else {
+            Search {
+                counters: other.counters,
+                ..found
             }
-        })
+        };
+    }
+    let (starts, cell) = scan(&cost, settings);
+    search_from(&cost, settings, method, &starts, cell, Counters::default())
+}
+
+/// Whether a search's answer explains the data: admissible, converged, and
+/// with a χ² the model would not be rejected for (`Settings::reject_p_value`
+/// on the degrees of freedom of its unknowns, at least one).
+fn explains(problem: &Problem, settings: &Settings, found: &Search) -> bool {
+    let unknowns = problem.outer.len() + problem.inner.len();
+    let dof = problem.measurements.len().saturating_sub(unknowns).max(1);
+    found.inner.ok
+        && found.converged
+        && super::stats::chi2_upper_quantile(settings.reject_p_value, dof)
+            .is_some_and(|limit| found.inner.chi2 <= limit)
+}
+
+/// The width of a cell of [`scan`]'s grid in unit coordinates.
+fn scan_cell(problem: &Problem, settings: &Settings) -> f64 {
+    let d = problem.outer.iter().filter(|p| p.scan).count();
+    1.0 / settings.grid_points[d.clamp(2, 4) - 2] as f64
+}
+
+/// Starts of the outer search from the momentum balance, where the problem
+/// fits lines of action ([`Problem::translational`]): that twin, with only
+/// the headings outer, is searched (its own scan over the headings and
+/// local runs), and each of its distinct local minima within Δχ² = 25 of
+/// its best gives the headings and the impulse direction of one start, in
+/// order of their χ². The closed forms (both speeds from the 2×2
+/// momentum balance; with a heading unknown the two roots of the |S|
+/// quadratic) are these minima where the data determine them exactly; the
+/// twin finds them with noise, missing components and bounds alike
+/// (`docs/inverse.md`, "Starts from the momentum balance"). `None` where
+/// there is no twin or none of its minima is admissible. With the twin's
+/// effort (its evaluations and inner solves counted with the search's).
+fn physics_starts(cost: &OuterCost, settings: &Settings) -> Option<(Vec<Vec<f64>>, Counters)> {
+    let problem = cost.problem;
+    let twin = problem.translational()?;
+    let tcost = OuterCost::new(&twin, settings);
+    let mut counters = Counters::default();
+    let ends: Vec<(Vec<f64>, InnerSolution)> = if twin.outer.is_empty() {
+        vec![(Vec::new(), tcost.inner_for(&[]))]
+    } else {
+        let (starts, cell) = scan(&tcost, settings);
+        let (_, minima) = local_runs(
+            &tcost,
+            settings,
+            Local::LevenbergMarquardt,
+            &starts,
+            cell,
+            &mut counters,
+        );
+        minima
+            .into_iter()
+            .map(|(u, _)| {
+                let (outer, _) = tcost.to_outer(&u);
+                let sol = tcost.inner_for(&outer);
+                (outer, sol)
+            })
+            .collect()
+    };
+    let mut ends: Vec<(Vec<f64>, InnerSolution)> = ends
+        .into_iter()
+        .filter(|(_, sol)| sol.ok && sol.chi2.is_finite())
         .collect();
+    ends.sort_by(|a, b| a.1.chi2.total_cmp(&b.1.chi2));
+    let best = ends.first()?.1.chi2;
+    let mut starts: Vec<Vec<f64>> = Vec::new();
+    for (outer, sol) in &ends {
+        if sol.chi2 > best + 25.0 {
+            break;
+        }
+        let state = twin.state(outer, sol.q.as_slice());
+        let (o, _) = problem.values(&state);
+        let u = cost.to_unit(&o);
+        let distinct = starts.iter().all(|s| {
+            s.iter()
+                .zip(&u)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                > 1e-3
+        });
+        if distinct && o.iter().all(|x| x.is_finite()) {
+            starts.push(u);
+        }
+        if starts.len() >= settings.starts {
+            break;
+        }
+    }
+    // The search's own cost counts from here: carry the twin's effort in
+    // the counters it starts with.
+    cost.evaluations
+        .set(cost.evaluations.get() + tcost.evaluations.get());
+    cost.qp_solves
+        .set(cost.qp_solves.get() + tcost.qp_solves.get());
+    (!starts.is_empty()).then_some((starts, counters))
+}
+
+/// The local runs of the search from `starts` (unit coordinates): each
+/// start's end, the best of them (with whether its run settled) and every
+/// end that counts as a local minimum, with their χ².
+#[allow(clippy::type_complexity)]
+fn local_runs(
+    cost: &OuterCost,
+    settings: &Settings,
+    method: Local,
+    starts: &[Vec<f64>],
+    cell: f64,
+    counters: &mut Counters,
+) -> (Option<(Vec<f64>, f64, bool)>, Vec<(Vec<f64>, f64)>) {
+    let problem = cost.problem;
+    let steps = local_steps(problem, cell);
     let mut best: Option<(Vec<f64>, f64, bool)> = None;
     let mut minima: Vec<(Vec<f64>, f64)> = Vec::new();
     let has_rest = problem.rest_models.iter().any(Option::is_some);
-    for start in &starts {
+    for start in starts {
         let (u, c, settled) = match method {
-            Local::LevenbergMarquardt if has_rest => {
-                rest_local(&cost, start, settings, &mut counters)
-            }
+            Local::LevenbergMarquardt if has_rest => rest_local(cost, start, settings, counters),
             Local::LevenbergMarquardt => {
-                match levenberg_marquardt(&cost, start, settings.lm_iterations, &mut counters) {
+                match levenberg_marquardt(cost, start, settings.lm_iterations, counters) {
                     Some(u) => {
                         let c = cost.chi2(&u);
                         (u, c, true)
                     }
                     None => {
-                        let (u, c) = local(&cost, start, &steps, settings, &mut counters);
+                        let (u, c) = local(cost, start, &steps, settings, counters);
                         (u, c, false)
                     }
                 }
             }
             Local::NelderMead => {
-                let (u, c) = local(&cost, start, &steps, settings, &mut counters);
+                let (u, c) = local(cost, start, &steps, settings, counters);
                 (u, c, false)
             }
         };
@@ -1166,7 +1310,39 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
             best = Some((u, c, settled));
         }
     }
-    let (u, c, settled) = best.expect("the scan yields at least one start");
+    (best, minima)
+}
+
+/// Nelder–Mead's initial steps in unit coordinates: half a grid cell for a
+/// scanned unknown, 1/16 for one with a prior.
+fn local_steps(problem: &Problem, cell: f64) -> Vec<f64> {
+    (0..problem.outer.len())
+        .map(|j| {
+            if problem.outer[j].scan {
+                0.5 * cell
+            } else {
+                1.0 / 16.0
+            }
+        })
+        .collect()
+}
+
+/// The local runs from `starts` and the polish of the best: the search's
+/// answer, its alternatives within Δχ² = 3.84; `counters` carried in.
+fn search_from(
+    cost: &OuterCost,
+    settings: &Settings,
+    method: Local,
+    starts: &[Vec<f64>],
+    cell: f64,
+    counters: Counters,
+) -> Search {
+    let problem = cost.problem;
+    let mut counters = counters;
+    let steps = local_steps(problem, cell);
+    let has_rest = problem.rest_models.iter().any(Option::is_some);
+    let (best, minima) = local_runs(cost, settings, method, starts, cell, &mut counters);
+    let (u, c, settled) = best.expect("the search has at least one start");
     let near: Vec<Vec<f64>> = minima
         .into_iter()
         .filter(|(v, cv)| *cv <= c + super::stats::DELTA_CHI2_1_95 && *v != u)
@@ -1179,7 +1355,7 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
         // evaluation simulates the trajectories), and the rest rows are
         // smooth (`docs/trajectory.md`, "Integration"). One that did not
         // is polished as below.
-        Local::LevenbergMarquardt if has_rest && settled => finish(&cost, u, true, counters),
+        Local::LevenbergMarquardt if has_rest && settled => finish(cost, u, true, counters),
         // One that did not settle is polished, and converged only where a
         // Levenberg–Marquardt run from the polished point settles: a tiny
         // simplex that barely moves certifies nothing.
@@ -1189,11 +1365,11 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
                 ..settings.clone()
             };
             let tiny: Vec<f64> = small.iter().map(|s| 0.1 * s).collect();
-            let polished = polish(&cost, u, c, &tiny, &restarts, counters);
+            let polished = polish(cost, u, c, &tiny, &restarts, counters);
             let mut counters = polished.counters;
             let from = cost.to_unit(&polished.outer);
-            match levenberg_marquardt_run(&cost, &from, settings.lm_iterations, &mut counters) {
-                Some((v, true)) => finish(&cost, v, true, counters),
+            match levenberg_marquardt_run(cost, &from, settings.lm_iterations, &mut counters) {
+                Some((v, true)) => finish(cost, v, true, counters),
                 _ => Search {
                     converged: false,
                     counters,
@@ -1210,9 +1386,13 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
                 ..settings.clone()
             };
             let tiny: Vec<f64> = small.iter().map(|s| 0.1 * s).collect();
-            polish(&cost, u, c, &tiny, &restarts, counters)
+            let restarts = Settings {
+                iterations_per_dim: settings.polish_iterations_per_dim,
+                ..restarts
+            };
+            polish_to(cost, u, c, &tiny, &restarts, counters, POLISH_SD)
         }
-        Local::NelderMead => polish(&cost, u, c, &small, settings, counters),
+        Local::NelderMead => polish(cost, u, c, &small, settings, counters),
     };
     let best_chi2 = found.inner.chi2;
     found.alternatives = near
@@ -1703,16 +1883,29 @@ pub const CONVERGED_IMPROVEMENT: f64 = 1e-6;
 /// Refinement restarts with smaller simplices, then the outcome at the best point.
 fn polish(
     cost: &OuterCost,
+    u: Vec<f64>,
+    c: f64,
+    steps: &[f64],
+    settings: &Settings,
+    counters: Counters,
+) -> Search {
+    polish_to(cost, u, c, steps, settings, counters, LOCAL_SD)
+}
+
+/// [`polish`] with Nelder–Mead's stopping fraction `sd` ([`local_to`]).
+fn polish_to(
+    cost: &OuterCost,
     mut u: Vec<f64>,
     mut c: f64,
     steps: &[f64],
     settings: &Settings,
     mut counters: Counters,
+    sd: f64,
 ) -> Search {
     let mut converged = false;
     let mut steps = steps.to_vec();
     for _ in 0..settings.restarts.max(1) {
-        let (u2, c2) = local(cost, &clamp_unit(&u), &steps, settings, &mut counters);
+        let (u2, c2) = local_to(cost, &clamp_unit(&u), &steps, settings, &mut counters, sd);
         let improvement = c - c2;
         if c2 < c {
             u = u2;

@@ -1473,6 +1473,84 @@ impl Problem {
         p
     }
 
+    /// The translational part of a problem whose lines of action are
+    /// fitted, in the Cartesian form: the same unknowns and measurements
+    /// without the fitted lines (their angular impulses and the rates that
+    /// only they predict), the measured energy of those rates counted as
+    /// rotation the model does not predict. Its momentum balance is linear
+    /// in (speeds, S) at fixed headings, so it is solved with only the
+    /// headings outer; its minima are the physics starts of the full
+    /// search (`outer::physics_starts`, `docs/inverse.md`, "Starts from the
+    /// momentum balance"). `None` where it does not apply: no fitted line,
+    /// a model other than `rigid3d`, the direction or |S| held, rest poses,
+    /// or a measurement the Cartesian form would have to search for
+    /// (scene evidence, θ priors, crush energy), whose branches the angular
+    /// grid covers.
+    pub fn translational(&self) -> Option<Problem> {
+        let has_line = self.fixed.lines.iter().any(Option::is_some);
+        let direction_free = [ParamKind::Azimuth, ParamKind::Elevation]
+            .iter()
+            .all(|k| self.outer.iter().any(|p| p.kind == *k));
+        if !has_line
+            || self.cartesian
+            || self.model != Model::Rigid3d
+            || !direction_free
+            || self.held_azimuth.is_some()
+            || !self.inner.iter().any(|p| p.kind == ParamKind::Magnitude)
+            || self.rest_models.iter().any(Option::is_some)
+        {
+            return None;
+        }
+        let lines = self.fixed.lines;
+        let mut p = self.clone();
+        let mut removed_energy = 0.0;
+        p.measurements.retain(|m| match m.observable {
+            Observable::AngularVelocity { vehicle, axis } if lines[vehicle].is_some() => {
+                removed_energy += 0.5 * self.fixed.bodies[vehicle].inertia[axis] * m.value.powi(2);
+                false
+            }
+            _ => true,
+        });
+        let allowed = p.measurements.iter().all(|m| {
+            matches!(
+                m.observable,
+                Observable::Velocity { .. }
+                    | Observable::AngularVelocity { .. }
+                    | Observable::ImpulseMagnitude
+                    | Observable::DeltaV { .. }
+                    | Observable::Prior(_)
+            )
+        });
+        if !allowed {
+            return None;
+        }
+        p.unpredicted_rotation += removed_energy;
+        p.fixed.lines = [None; 2];
+        p.fixed.angular_impulses = [[0.0; 2]; 2];
+        p.line_regions = [None; 2];
+        for (i, line) in lines.iter().enumerate() {
+            // The module's Δv off the CG needs the rotation the line predicts:
+            // the twin takes the CG's (a start, refined on the full problem).
+            if line.is_some() {
+                p.edr_positions[i] = None;
+            }
+        }
+        p.inner
+            .retain(|q| !matches!(q.kind, ParamKind::AngularImpulse(..)));
+        p.outer
+            .retain(|q| !matches!(q.kind, ParamKind::Azimuth | ParamKind::Elevation));
+        let at = p
+            .inner
+            .iter()
+            .position(|q| q.kind == ParamKind::Magnitude)?;
+        p.inner.remove(at);
+        for (j, param) in impulse_params(self.model).into_iter().enumerate() {
+            p.inner.insert(at + j, param);
+        }
+        p.cartesian = true;
+        Some(p)
+    }
+
     /// The outer and inner values of state `s` for this problem's unknowns.
     pub fn values(&self, s: &State) -> (Vec<f64>, Vec<f64>) {
         (
@@ -2505,5 +2583,84 @@ impl Problem {
                 ),
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table1() -> Problem {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/seed-table1.toml");
+        Problem::from_case(&crate::case::read(&path).unwrap()).unwrap()
+    }
+
+    /// Table 1's translational twin: the truck's heading alone outer, the
+    /// speeds and the Cartesian impulse inner, the 6 velocities and |S|
+    /// measured, and the energy of the 6 measured rates counted as rotation
+    /// the model does not predict. By hand from the case: truck
+    /// ½(2325·1.10² + 14636·0.69² + 18119·0.27²) = 5551.162 J, car
+    /// ½(410·0.26² + 1654·1.82² + 1576·4.00²) = 15361.213 J, 20912.375 J in
+    /// all (the issue's "about 21 kJ").
+    #[test]
+    fn table1_translational_twin() {
+        let p = table1();
+        assert!(!p.cartesian && p.fixed.lines.iter().all(Option::is_some));
+        let t = p.translational().expect("lines of action are fitted");
+        assert!(t.cartesian);
+        assert_eq!(
+            t.outer.iter().map(|q| q.kind).collect::<Vec<_>>(),
+            vec![ParamKind::Heading(0)]
+        );
+        let mut inner: Vec<ParamKind> = t.inner.iter().map(|q| q.kind).collect();
+        inner.sort_by_key(|k| format!("{k:?}"));
+        assert_eq!(
+            inner,
+            vec![
+                ParamKind::Impulse(0),
+                ParamKind::Impulse(1),
+                ParamKind::Impulse(2),
+                ParamKind::Speed(0),
+                ParamKind::Speed(1),
+            ]
+        );
+        assert_eq!(t.measurements.len(), 7);
+        assert!(
+            t.measurements
+                .iter()
+                .all(|m| !matches!(m.observable, Observable::AngularVelocity { .. }))
+        );
+        assert!(t.fixed.lines.iter().all(Option::is_none));
+        assert!(
+            (t.unpredicted_rotation - 20912.375).abs() < 1e-3,
+            "{}",
+            t.unpredicted_rotation
+        );
+        assert_eq!(p.unpredicted_rotation, 0.0);
+    }
+
+    /// No twin where its search would not stand for the full one's grid:
+    /// the direction held (a θ profile), |S| held, no fitted line.
+    #[test]
+    fn no_twin_where_the_direction_or_the_magnitude_is_held() {
+        let p = table1();
+        assert!(
+            p.with_fixed(ParamKind::Azimuth, 0.1)
+                .translational()
+                .is_none()
+        );
+        assert!(
+            p.with_fixed(ParamKind::Magnitude, 35_000.0)
+                .translational()
+                .is_none()
+        );
+        assert!(p.translational().unwrap().translational().is_none());
+        // A held speed keeps the twin, with the speed held in it too.
+        let t = p
+            .with_fixed(ParamKind::Speed(0), 19.0)
+            .translational()
+            .unwrap();
+        assert!(t.inner.iter().all(|q| q.kind != ParamKind::Speed(0)));
+        assert_eq!(t.fixed.speeds[0], 19.0);
     }
 }

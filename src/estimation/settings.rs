@@ -16,6 +16,19 @@ pub struct Settings {
     /// so a Nelder–Mead run of 600 iterations per dimension took minutes
     /// (`docs/trajectory.md`, "The search with rest poses").
     pub rest_iterations_per_dim: u64,
+    /// Where lines of action are fitted, start the outer search from the
+    /// minima of its translational twin (the momentum balance) instead of
+    /// the grid, the grid only where their answer does not explain the data
+    /// (default `true`; `docs/inverse.md`, "Starts from the momentum
+    /// balance"). `false` runs the grid, as a check.
+    pub physics_starts: bool,
+    /// Nelder–Mead iterations per outer dimension of the polish that
+    /// certifies a Levenberg–Marquardt answer (default 100). It only has to
+    /// show that χ² drops by less than `outer::CONVERGED_IMPROVEMENT`; a
+    /// longer run can only lower χ² further, and in a flat curved valley it
+    /// crawls (8 600 evaluations for Δχ² = 4·10⁻⁸ at a held point of Table
+    /// 1's speed profile, with the 600 of a local run).
+    pub polish_iterations_per_dim: u64,
     /// Nelder–Mead refinement restarts from the best point (default 2; the
     /// product search polishes its Levenberg–Marquardt answer with one, and
     /// with rest poses only an answer that did not settle).
@@ -62,6 +75,8 @@ impl Default for Settings {
             starts: 4,
             iterations_per_dim: 600,
             rest_iterations_per_dim: 60,
+            physics_starts: true,
+            polish_iterations_per_dim: 100,
             restarts: 2,
             lm_iterations: 50,
             reject_p_value: 1e-3,
