@@ -478,3 +478,102 @@ fn edr_and_crush_energy_at_a_barrier_name_the_vertical_impulse() {
         r.pins
     );
 }
+
+/// Δχ² of `case` refitted with vehicle `i`'s speed held at `v` (a second
+/// method for a profile point: the case itself with `speed = v`), against
+/// the answer's χ² `chi2`.
+fn held_delta(case: &Case, i: usize, v: f64, chi2: f64) -> f64 {
+    let mut held = case.clone();
+    held.vehicles[i].speed = precrash::case::Quantity::Known(v);
+    let r = estimation::reconstruct_with(
+        &held,
+        &Settings::default(),
+        &estimation::Uncertainty {
+            profiles: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    r.chi2 - chi2
+}
+
+/// An answer that is not identifiable still headlines the set of speeds
+/// that fit, its 95 % profile range (`docs/uncertainty.md`, "Not
+/// identifiable: the range that fits"). A barrier with EDR Δv and crush
+/// energy alone: the unseen vertical impulse leaves the speed undetermined,
+/// yet the restitution's bounds e ∈ [0, 1] close the range, and it holds
+/// the truth. Each closed end is checked by a second method, the case
+/// refitted with the speed given: 1 % inside the end Δχ² ≤ 3.84, 1 % outside
+/// above.
+#[test]
+fn not_identifiable_answers_headline_the_range_that_fits() {
+    let (case, collision) = template_evidence_case("barrier", &[Edr, Ees], None, |_| {});
+    let r = estimation::reconstruct(&case, &Settings::default()).unwrap();
+    assert_eq!(r.status, Status::NotIdentifiable, "{}", r.status_detail);
+    assert!(
+        r.status_detail.contains("fits within"),
+        "{}",
+        r.status_detail
+    );
+    let e = &r.vehicles[0].speed;
+    assert!(e.sigma.is_none());
+    let ci = *e.ci95().expect("a range");
+    assert_eq!(ci.method, estimation::result::CiMethod::Profile);
+    assert_eq!(ci.open, (false, false), "[{}, {}]", ci.lo, ci.hi);
+    let t = truth_speeds(&collision)[0];
+    assert!(ci.lo < t && t < ci.hi, "[{}, {}] against {t}", ci.lo, ci.hi);
+    for (end, inward) in [(ci.lo, 1.0), (ci.hi, -1.0)] {
+        let inside = held_delta(&case, 0, end * (1.0 + 0.01 * inward), r.chi2);
+        let outside = held_delta(&case, 0, end * (1.0 - 0.01 * inward), r.chi2);
+        assert!(
+            inside <= 3.85 && outside > 3.84,
+            "end {end}: Δχ² {inside} inside, {outside} outside"
+        );
+    }
+}
+
+/// Two run-out distances alone (both vehicles, noisy): the exact fits form
+/// a set the refits from the search's minima do not cover, so the range's
+/// check runs the full search (`profile::range`); found by fuzzing, where
+/// the range was [51.4, 53.9] m/s and the true 20 m/s fits exactly (here,
+/// seed 4: [35.9, 60] m/s without that check). Every seed's range holds the
+/// truth.
+#[test]
+fn run_outs_alone_give_a_range_that_holds_the_truth() {
+    let fwd = case::read(Path::new("cases/forward-example.toml")).unwrap();
+    let (collision, _) = forward::collision(&fwd).unwrap();
+    let t = truth_speeds(&collision);
+    for seed in 1..=5u64 {
+        let raw = written(
+            &fwd,
+            &collision,
+            &Writing {
+                kinds: &[Runout],
+                keep_after: false,
+                noise: true,
+                impulse_sigma: None,
+                grade: 0.0,
+                seeds: [seed, seed + 100],
+            },
+        );
+        let text = toml::to_string(&raw).unwrap();
+        let case = case::from_str(&text, Path::new("runouts.toml")).unwrap();
+        let r = estimation::reconstruct(&case, &Settings::default()).unwrap();
+        assert_eq!(
+            r.status,
+            Status::NotIdentifiable,
+            "seed {seed}: {}",
+            r.status_detail
+        );
+        for i in 0..2 {
+            let ci = r.vehicles[i].speed.ci95().expect("a range");
+            assert!(
+                ci.lo <= t[i] && t[i] <= ci.hi,
+                "seed {seed}, speed {i}: [{}, {}] against {}",
+                ci.lo,
+                ci.hi,
+                t[i]
+            );
+        }
+    }
+}

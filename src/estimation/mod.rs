@@ -113,6 +113,103 @@ pub(crate) fn reconstruct_parts(
     Ok((r, problem, search))
 }
 
+/// The 95 % profile range of each unknown speed of an answer that is not
+/// identifiable (`docs/uncertainty.md`, "Not identifiable: the range that
+/// fits"): the profile refits everything else at each held speed, so along
+/// the directions the data leave free it stays flat, and it ends where the
+/// data (Δχ² = 3.84), a constraint or the speed's own bound end the set of
+/// speeds that fit. Where the search found a second solution within Δχ² =
+/// 3.84 at a speed outside that range, the profile is run from it as well
+/// and the range is the hull of both (each against its own χ², so the second one's is the wider by at
+/// most 3.84: conservative). The range is the headline interval (there is
+/// no ±), its open ends named; the status stays "not identifiable" and its
+/// detail gives the ranges in words.
+fn partial_ranges(
+    problem: &Problem,
+    search: &outer::Search,
+    settings: &Settings,
+    r: &mut Reconstruction,
+) {
+    let points: Vec<outer::Search> = std::iter::once(search.clone())
+        .chain(search.alternatives.iter().map(|(o, sol)| outer::Search {
+            outer: o.clone(),
+            inner: sol.clone(),
+            alternatives: vec![(search.outer.clone(), search.inner.clone())],
+            ..search.clone()
+        }))
+        .collect();
+    let mut words = Vec::new();
+    for p in problem.inner.iter().filter(|p| p.scan) {
+        let problem::ParamKind::Speed(i) = p.kind else {
+            continue;
+        };
+        let mut hull: Option<result::Interval> = None;
+        for (k, point) in points.iter().enumerate() {
+            // A second solution whose speed the range already holds adds
+            // nothing: the profile at that speed is at most its χ².
+            let v = problem
+                .state(&point.outer, point.inner.q.as_slice())
+                .get(p.kind);
+            if k > 0 && hull.is_some_and(|h| h.lo <= v && v <= h.hi) {
+                continue;
+            }
+            let Some(prof) =
+                profile::range(problem, point, profile::Target::Param(p.kind), settings)
+            else {
+                continue;
+            };
+            if let Some((lo, hi)) = prof.interval {
+                hull = Some(match hull {
+                    None => result::Interval {
+                        lo,
+                        hi,
+                        method: result::CiMethod::Profile,
+                        open: prof.open,
+                        through_infinity: false,
+                    },
+                    Some(h) => result::Interval {
+                        lo: h.lo.min(lo),
+                        hi: h.hi.max(hi),
+                        open: (
+                            if lo < h.lo { prof.open.0 } else { h.open.0 },
+                            if hi > h.hi { prof.open.1 } else { h.open.1 },
+                        ),
+                        ..h
+                    },
+                });
+            }
+            r.profiles.push(prof);
+        }
+        let Some(iv) = hull else { continue };
+        let e = &mut r.vehicles[i].speed;
+        e.sigma = None;
+        e.intervals.retain(|x| x.method != result::CiMethod::Linear);
+        e.intervals.push(iv);
+        let ends = match iv.open {
+            (true, true) => "; both ends are its bounds, not the data",
+            (true, false) => "; the lower end is its bound, not the data",
+            (false, true) => "; the upper end is its bound, not the data",
+            (false, false) => "",
+        };
+        words.push(format!(
+            "speed {} ({}) fits within [{:.3}, {:.3}] m/s = [{:.2}, {:.2}] km/h{ends}",
+            i + 1,
+            r.vehicles[i].label,
+            iv.lo,
+            iv.hi,
+            crate::units::kmh(iv.lo),
+            crate::units::kmh(iv.hi)
+        ));
+    }
+    if !words.is_empty() {
+        r.status_detail = format!(
+            "{}; the 95 % profile ranges are the honest answer: {}",
+            r.status_detail,
+            words.join("; ")
+        );
+    }
+}
+
 /// The answer of `problem` at the optimum `search`, with the uncertainty
 /// analyses `u` asks for.
 fn analyse(
@@ -123,8 +220,17 @@ fn analyse(
     u: &Uncertainty,
 ) -> Reconstruction {
     let mut r = result::assemble(case, problem, search, settings);
-    // Intervals only mean something where the unknowns are determined.
-    if matches!(r.status, Status::NotIdentifiable | Status::Infeasible) {
+    // No admissible answer: nothing to take an interval around.
+    if r.status == Status::Infeasible {
+        return r;
+    }
+    // Where the data do not determine the unknowns there is no ± and no
+    // Monte Carlo spread, but the set of speeds that fit is still the
+    // honest answer: its 95 % profile range.
+    if r.status == Status::NotIdentifiable {
+        if search.inner.ok {
+            partial_ranges(problem, search, settings, &mut r);
+        }
         return r;
     }
     // A speed limited by a bound has no ± : its profile range is the answer,

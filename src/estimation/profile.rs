@@ -53,6 +53,10 @@ struct Held<'a> {
     /// states: the starts of the check where nothing is outer.
     minima: Vec<State>,
     chi2_min: f64,
+    /// The check beyond Δχ² = 3.84 always runs the full search as well
+    /// ([`range`]: where the data leave a set of exact fits, the refits
+    /// from the search's minima need not reach it).
+    thorough: bool,
 }
 
 impl Held<'_> {
@@ -123,7 +127,7 @@ impl Held<'_> {
                     best = (dr, r);
                 }
             }
-            if best.0.is_finite() {
+            if best.0.is_finite() && !self.thorough {
                 return best;
             }
         }
@@ -176,6 +180,34 @@ pub fn profile(
     sigma: Option<f64>,
     settings: &Settings,
 ) -> Option<Profile> {
+    profile_with(problem, point, target, sigma, settings, false)
+}
+
+/// The profile of `target` for an answer that is not identifiable: the set
+/// of values that fit, where the data leave a whole set of exact fits.
+/// Every held value beyond Δχ² = 3.84 is checked by the full search as
+/// well: the refits from the search's minima, enough where the minima are
+/// isolated, stay in their valley along a set that reaches further (found
+/// by fuzzing: two run-out distances alone gave a car's speed [51.4, 53.9]
+/// m/s where its true 20 m/s fits exactly; `docs/uncertainty.md`, "Not
+/// identifiable: the range that fits").
+pub fn range(
+    problem: &Problem,
+    point: &Search,
+    target: Target,
+    settings: &Settings,
+) -> Option<Profile> {
+    profile_with(problem, point, target, None, settings, true)
+}
+
+fn profile_with(
+    problem: &Problem,
+    point: &Search,
+    target: Target,
+    sigma: Option<f64>,
+    settings: &Settings,
+    thorough: bool,
+) -> Option<Profile> {
     if target == Target::Theta && problem.cartesian && !problem.can_hold_azimuth() {
         // No S_n and S_t to hold by rows (every Cartesian problem has both
         // today): no profile rather than a flat one that holds nothing.
@@ -227,6 +259,7 @@ pub fn profile(
             point: state,
             minima: minima.clone(),
             chi2_min: point.inner.chi2,
+            thorough,
         };
         for k in 1..=60 {
             // Steps of σ/2 out to 3σ, then doubling: the curve near the
@@ -281,6 +314,7 @@ pub fn profile(
                         point: from.point,
                         minima: Vec::new(),
                         chi2_min: point.inner.chi2,
+                        thorough,
                     },
                     BrentRoot::new(a, b, 1e-6 * step.max(1e-12)),
                 )
