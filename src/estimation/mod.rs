@@ -185,11 +185,30 @@ fn partial_ranges(
         e.sigma = None;
         e.intervals.retain(|x| x.method != result::CiMethod::Linear);
         e.intervals.push(iv);
-        let ends = match iv.open {
-            (true, true) => "; both ends are its bounds, not the data",
-            (true, false) => "; the lower end is its bound, not the data",
-            (false, true) => "; the upper end is its bound, not the data",
-            (false, false) => "",
+        // An open end is the speed's bound, or where the refits beyond the
+        // last point inside found nothing admissible up to the bound (a
+        // constraint ends the set there).
+        let at = |end: f64, bound: f64| (end - bound).abs() <= 1e-9 * (1.0 + bound.abs());
+        let end_words = |open: bool, end: f64, bound: f64, which: &str| -> Option<String> {
+            open.then(|| {
+                if at(end, bound) {
+                    format!("the {which} end is its bound, not the data")
+                } else {
+                    format!("beyond the {which} end no admissible fit (a constraint ends it)")
+                }
+            })
+        };
+        let said: Vec<String> = [
+            end_words(iv.open.0, iv.lo, p.lower, "lower"),
+            end_words(iv.open.1, iv.hi, p.upper, "upper"),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let ends = if said.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", said.join(", "))
         };
         words.push(format!(
             "speed {} ({}) fits within [{:.3}, {:.3}] m/s = [{:.2}, {:.2}] km/h{ends}",
@@ -228,7 +247,9 @@ fn analyse(
     // Monte Carlo spread, but the set of speeds that fit is still the
     // honest answer: its 95 % profile range.
     if r.status == Status::NotIdentifiable {
-        if search.inner.ok {
+        // Not with rest poses: there every refit simulates the
+        // trajectories, and the range's full searches would take minutes.
+        if search.inner.ok && problem.rest_models.iter().all(Option::is_none) {
             partial_ranges(problem, search, settings, &mut r);
         }
         return r;

@@ -869,8 +869,9 @@ fn local(
 const LOCAL_SD: f64 = 1e-14;
 
 /// The same in the polish of a Levenberg–Marquardt answer: a thousandth of
-/// [`CONVERGED_IMPROVEMENT`], so what it leaves cannot change the verdict
-/// on convergence (with `Settings::polish_iterations_per_dim`).
+/// [`CONVERGED_IMPROVEMENT`], far below the improvement the verdict on
+/// convergence tests (with `Settings::polish_iterations_per_dim`, and the
+/// verdict of a capped run scaled, [`polish_capped`]).
 const POLISH_SD: f64 = 1e-3 * CONVERGED_IMPROVEMENT;
 
 /// [`local`] with the stopping rule's fraction `sd`.
@@ -1145,30 +1146,60 @@ fn search_in(problem: &Problem, settings: &Settings, method: Local) -> Search {
     // Starts from the momentum balance where the problem has one
     // ([`physics_starts`]); the grid where their answer does not explain
     // the data, the better of both kept.
-    if method == Local::LevenbergMarquardt
-        && settings.physics_starts
-        && let Some((starts, twin)) = physics_starts(&cost, settings)
-    {
-        let cell = scan_cell(problem, settings);
-        let found = search_from(&cost, settings, method, &starts, cell, twin);
-        if explains(problem, settings, &found) {
-            return found;
-        }
-        let (starts, cell) = scan(&cost, settings);
-        let other = search_from(&cost, settings, method, &starts, cell, found.counters);
-        let improves = other.inner.ok
-            && (!found.inner.ok || other.inner.chi2 < found.inner.chi2 * (1.0 - 1e-12));
-        return if improves {
-            other
-        } else {
-            Search {
-                counters: other.counters,
-                ..found
+    let mut twin_effort = Counters::default();
+    if method == Local::LevenbergMarquardt && settings.physics_starts {
+        let (starts, effort) = physics_starts(&cost, settings);
+        twin_effort = effort;
+        if let Some(starts) = starts {
+            let cell = scan_cell(problem, settings);
+            let found = search_from(&cost, settings, method, &starts, cell, twin_effort);
+            if explains(problem, settings, &found) {
+                return found;
             }
-        };
+            // The grid search as it runs without the physics starts, on a
+            // cost of its own (no warm start or best pair carried over), and
+            // its answer unless the physics one is converged and lower by
+            // more than the polish's verdict can see.
+            let grid_cost = OuterCost::new(problem, settings);
+            let (starts, cell) = scan(&grid_cost, settings);
+            let grid = search_from(
+                &grid_cost,
+                settings,
+                method,
+                &starts,
+                cell,
+                Counters::default(),
+            );
+            let counters = add(found.counters, grid.counters);
+            let physics_better = found.inner.ok
+                && found.converged
+                && (!grid.inner.ok
+                    || found.inner.chi2
+                        < grid.inner.chi2 - CONVERGED_IMPROVEMENT * (1.0 + grid.inner.chi2));
+            let (mut kept, other) = if physics_better {
+                (found, grid)
+            } else {
+                (grid, found)
+            };
+            // Either search's other minima within Δχ² = 3.84 of the kept
+            // answer are its alternatives.
+            let best = kept.inner.chi2;
+            let extra: Vec<(Vec<f64>, InnerSolution)> = std::iter::once((other.outer, other.inner))
+                .chain(other.alternatives)
+                .filter(|(o, sol)| {
+                    sol.ok
+                        && sol.chi2 <= best + super::stats::DELTA_CHI2_1_95
+                        && *o != kept.outer
+                        && kept.alternatives.iter().all(|(a, _)| a != o)
+                })
+                .collect();
+            kept.alternatives.extend(extra);
+            kept.counters = counters;
+            return kept;
+        }
     }
     let (starts, cell) = scan(&cost, settings);
-    search_from(&cost, settings, method, &starts, cell, Counters::default())
+    search_from(&cost, settings, method, &starts, cell, twin_effort)
 }
 
 /// Whether a search's answer explains the data: admissible, converged, and
@@ -1199,24 +1230,48 @@ fn scan_cell(problem: &Problem, settings: &Settings) -> f64 {
 /// quadratic) are these minima where the data determine them exactly; the
 /// twin finds them with noise, missing components and bounds alike
 /// (`docs/inverse.md`, "Starts from the momentum balance"). `None` where
-/// there is no twin or none of its minima is admissible. With the twin's
-/// effort (its evaluations and inner solves counted with the search's).
-fn physics_starts(cost: &OuterCost, settings: &Settings) -> Option<(Vec<Vec<f64>>, Counters)> {
-    let problem = cost.problem;
-    let twin = problem.translational()?;
-    let tcost = OuterCost::new(&twin, settings);
+/// there is no twin, none of its minima is admissible, or the twin itself
+/// does not determine its speeds and headings (a direction of its
+/// unknowns the data leave free moves them: the full problem may then have
+/// several minima along it, which the grid covers). With the twin's effort:
+/// its evaluations and inner solves added to `cost`'s, its local runs and
+/// iterations returned, whether or not it gave starts.
+fn physics_starts(cost: &OuterCost, settings: &Settings) -> (Option<Vec<Vec<f64>>>, Counters) {
     let mut counters = Counters::default();
+    let Some(twin) = cost.problem.translational() else {
+        return (None, counters);
+    };
+    let tcost = OuterCost::new(&twin, settings);
+    let starts = twin_starts(cost, &twin, &tcost, settings, &mut counters);
+    // The search's own cost counts from here: the twin's effort on top.
+    cost.evaluations
+        .set(cost.evaluations.get() + tcost.evaluations.get());
+    cost.qp_solves
+        .set(cost.qp_solves.get() + tcost.qp_solves.get());
+    (starts, counters)
+}
+
+/// [`physics_starts`]' search of the twin `twin` (its cost `tcost`) and the
+/// starts of `cost`'s problem from its minima.
+fn twin_starts(
+    cost: &OuterCost,
+    twin: &Problem,
+    tcost: &OuterCost,
+    settings: &Settings,
+    counters: &mut Counters,
+) -> Option<Vec<Vec<f64>>> {
+    let problem = cost.problem;
     let ends: Vec<(Vec<f64>, InnerSolution)> = if twin.outer.is_empty() {
         vec![(Vec::new(), tcost.inner_for(&[]))]
     } else {
-        let (starts, cell) = scan(&tcost, settings);
+        let (starts, cell) = scan(tcost, settings);
         let (_, minima) = local_runs(
-            &tcost,
+            tcost,
             settings,
             Local::LevenbergMarquardt,
             &starts,
             cell,
-            &mut counters,
+            counters,
         );
         minima
             .into_iter()
@@ -1232,7 +1287,33 @@ fn physics_starts(cost: &OuterCost, settings: &Settings) -> Option<(Vec<Vec<f64>
         .filter(|(_, sol)| sol.ok && sol.chi2.is_finite())
         .collect();
     ends.sort_by(|a, b| a.1.chi2.total_cmp(&b.1.chi2));
-    let best = ends.first()?.1.chi2;
+    let (best_outer, best_sol) = ends.first()?;
+    let best = best_sol.chi2;
+    // The twin must determine its speeds and headings at its best minimum
+    // (nuisance directions, such as S_b nothing measures, may stay free).
+    let state = twin.state(best_outer, best_sol.q.as_slice());
+    let free: Vec<ParamKind> = twin
+        .outer
+        .iter()
+        .chain(&twin.inner)
+        .map(|q| q.kind)
+        .collect();
+    let interest: Vec<ParamKind> = free
+        .iter()
+        .copied()
+        .filter(|k| matches!(k, ParamKind::Speed(_) | ParamKind::Heading(_)))
+        .collect();
+    let lin = super::uncertainty::linearize(
+        twin,
+        &state,
+        &free,
+        &[],
+        &interest,
+        settings.identifiability_ratio,
+    );
+    if lin.null_direction.is_some() {
+        return None;
+    }
     let mut starts: Vec<Vec<f64>> = Vec::new();
     for (outer, sol) in &ends {
         if sol.chi2 > best + 25.0 {
@@ -1255,13 +1336,7 @@ fn physics_starts(cost: &OuterCost, settings: &Settings) -> Option<(Vec<Vec<f64>
             break;
         }
     }
-    // The search's own cost counts from here: carry the twin's effort in
-    // the counters it starts with.
-    cost.evaluations
-        .set(cost.evaluations.get() + tcost.evaluations.get());
-    cost.qp_solves
-        .set(cost.qp_solves.get() + tcost.qp_solves.get());
-    (!starts.is_empty()).then_some((starts, counters))
+    (!starts.is_empty()).then_some(starts)
 }
 
 /// The local runs of the search from `starts` (unit coordinates): each
@@ -1390,7 +1465,16 @@ fn search_from(
                 iterations_per_dim: settings.polish_iterations_per_dim,
                 ..restarts
             };
-            polish_to(cost, u, c, &tiny, &restarts, counters, POLISH_SD)
+            polish_capped(
+                cost,
+                u,
+                c,
+                &tiny,
+                &restarts,
+                counters,
+                POLISH_SD,
+                Some(settings.iterations_per_dim),
+            )
         }
         Local::NelderMead => polish(cost, u, c, &small, settings, counters),
     };
@@ -1895,23 +1979,51 @@ fn polish(
 /// [`polish`] with Nelder–Mead's stopping fraction `sd` ([`local_to`]).
 fn polish_to(
     cost: &OuterCost,
+    u: Vec<f64>,
+    c: f64,
+    steps: &[f64],
+    settings: &Settings,
+    counters: Counters,
+    sd: f64,
+) -> Search {
+    polish_capped(cost, u, c, steps, settings, counters, sd, None)
+}
+
+/// [`polish_to`] whose runs are capped at `settings.iterations_per_dim`
+/// where the search's own budget is `full` per dimension
+/// (`Settings::polish_iterations_per_dim` against the local runs'): a run
+/// that reaches the cap is converged only where its improvement, scaled by
+/// `full / cap` (as if it went on at the same rate, which a crawl along a
+/// valley does not exceed), stays below [`CONVERGED_IMPROVEMENT`]. The cap
+/// cannot then call converged what the full run would not.
+#[allow(clippy::too_many_arguments)]
+fn polish_capped(
+    cost: &OuterCost,
     mut u: Vec<f64>,
     mut c: f64,
     steps: &[f64],
     settings: &Settings,
     mut counters: Counters,
     sd: f64,
+    full: Option<u64>,
 ) -> Search {
     let mut converged = false;
     let mut steps = steps.to_vec();
+    let cap = settings.iterations_per_dim.max(1) * u.len().max(1) as u64;
     for _ in 0..settings.restarts.max(1) {
+        let before = counters.iterations;
         let (u2, c2) = local_to(cost, &clamp_unit(&u), &steps, settings, &mut counters, sd);
+        let capped = counters.iterations - before >= cap;
         let improvement = c - c2;
         if c2 < c {
             u = u2;
             c = c2;
         }
-        converged = improvement <= CONVERGED_IMPROVEMENT * (1.0 + c.abs());
+        let scale = match full {
+            Some(full) if capped => full as f64 / settings.iterations_per_dim.max(1) as f64,
+            _ => 1.0,
+        };
+        converged = improvement * scale <= CONVERGED_IMPROVEMENT * (1.0 + c.abs());
         steps.iter_mut().for_each(|s| *s *= 0.01);
     }
 

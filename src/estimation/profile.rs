@@ -165,8 +165,20 @@ impl CostFunction for Held<'_> {
     type Param = f64;
     type Output = f64;
 
+    /// Δχ² − 3.84 at `v`, for the root of an interval's end: the refit
+    /// from the last point inside, checked as [`Held::delta_checked`] does
+    /// where the profile is [`range`]'s and nothing but inputs with priors
+    /// is outer (the end itself, not only the steps that bracket it, must
+    /// not be a refit stuck in its valley).
     fn cost(&self, v: &f64) -> Result<f64, Error> {
-        Ok(self.delta(*v).0 - DELTA_CHI2_95)
+        // Elsewhere than [`outer::scene_cartesian`] the check is the full
+        // search already, which the steps ran where they crossed.
+        let d = if self.thorough && outer::scene_cartesian(self.problem) {
+            self.delta_checked(*v).0
+        } else {
+            self.delta(*v).0
+        };
+        Ok(d - DELTA_CHI2_95)
     }
 }
 

@@ -23,11 +23,13 @@ pub struct Settings {
     /// balance"). `false` runs the grid, as a check.
     pub physics_starts: bool,
     /// Nelder–Mead iterations per outer dimension of the polish that
-    /// certifies a Levenberg–Marquardt answer (default 100). It only has to
-    /// show that χ² drops by less than `outer::CONVERGED_IMPROVEMENT`; a
-    /// longer run can only lower χ² further, and in a flat curved valley it
-    /// crawls (8 600 evaluations for Δχ² = 4·10⁻⁸ at a held point of Table
-    /// 1's speed profile, with the 600 of a local run).
+    /// certifies a Levenberg–Marquardt answer (default 100). It has to show
+    /// that χ² drops by less than `outer::CONVERGED_IMPROVEMENT`; one that
+    /// reaches this cap is judged on its improvement scaled by
+    /// `iterations_per_dim / polish_iterations_per_dim`, as if it ran the
+    /// full budget at the same rate. With the full 600 it crawled along a
+    /// flat curved valley: 8 600 evaluations for Δχ² = 4·10⁻⁸ at a held
+    /// point of Table 1's speed profile.
     pub polish_iterations_per_dim: u64,
     /// Nelder–Mead refinement restarts from the best point (default 2; the
     /// product search polishes its Levenberg–Marquardt answer with one, and
