@@ -22,7 +22,7 @@ fn benches(c: &mut Criterion) {
         elevation: -0.06,
         magnitude: 17_600.0,
         bodies: collision.bodies,
-        normal: Some(collision.frame.normal_heading),
+        normal: Some(collision.frame.normal_heading()),
         decelerations: [f64::NAN; 2],
         lines: [None; 2],
         angular_impulses: [[0.0; 2]; 2],

@@ -1716,6 +1716,9 @@ impl Problem {
     fn predict_rows(&self, s: &State, rows: Rows) -> DVector<f64> {
         let o = self.outcome(s);
         let closing = o.closing();
+        // Ground to each vehicle's pre-impact body frame, once per vehicle
+        // (`frame::to_body`), for its body-frame velocity and delta-v rows.
+        let to_body = [0, 1].map(|i| frame::body_to_ground(o.before[i].heading).transpose());
         // Per vehicle: the rest pose and the mark offsets of one run.
         let poses: [std::cell::OnceCell<super::rest::Values>; 2] = Default::default();
         let simulated = |vehicle: usize| {
@@ -1746,7 +1749,7 @@ impl Problem {
                     let v = o.after[vehicle].motion.velocity;
                     match f {
                         VelocityFrame::Ground => v[axis],
-                        VelocityFrame::Body => frame::to_body(o.before[vehicle].heading, &v)[axis],
+                        VelocityFrame::Body => (to_body[vehicle] * v)[axis],
                     }
                 }
                 Observable::AngularVelocity { vehicle, axis } => {
@@ -1784,7 +1787,7 @@ impl Problem {
                 }
                 Observable::DeltaV { vehicle, axis } => {
                     let dv = o.after[vehicle].motion.velocity - o.before[vehicle].velocity;
-                    let dv = frame::to_body(o.before[vehicle].heading, &dv);
+                    let dv = to_body[vehicle] * dv;
                     match self.edr_positions[vehicle] {
                         None => dv[axis],
                         Some(p) => {

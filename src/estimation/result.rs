@@ -1318,7 +1318,7 @@ pub fn assemble(
         theta_b,
         azimuth,
         elevation,
-        normal_heading: problem.frame(&state).normal_heading,
+        normal_heading: problem.frame(&state).normal_heading(),
         chi2,
         dof,
         p_value,

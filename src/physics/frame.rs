@@ -24,13 +24,24 @@ pub fn to_body(heading: f64, v_ground: &Vector3<f64>) -> Vector3<f64> {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CollisionFrame {
     /// Heading of the `n` axis (rad, counter-clockwise from ground `+X`).
-    pub normal_heading: f64,
+    normal_heading: f64,
+    /// `(sin, cos)` of `normal_heading`, computed once.
+    #[serde(skip)]
+    sin_cos: (f64, f64),
 }
 
 impl CollisionFrame {
     /// The frame whose `n` axis has the given heading (rad).
     pub fn new(normal_heading: f64) -> Self {
-        Self { normal_heading }
+        Self {
+            normal_heading,
+            sin_cos: normal_heading.sin_cos(),
+        }
+    }
+
+    /// Heading of the `n` axis (rad, counter-clockwise from ground `+X`).
+    pub fn normal_heading(&self) -> f64 {
+        self.normal_heading
     }
 
     /// The seed's default (§3): `n` along vehicle 2's axis into its front,
@@ -41,13 +52,13 @@ impl CollisionFrame {
 
     /// Unit vector `n` in the ground frame.
     pub fn n(&self) -> Vector3<f64> {
-        let (s, c) = self.normal_heading.sin_cos();
+        let (s, c) = self.sin_cos;
         Vector3::new(c, s, 0.0)
     }
 
     /// Unit vector `t = b × n` in the ground frame.
     pub fn t(&self) -> Vector3<f64> {
-        let (s, c) = self.normal_heading.sin_cos();
+        let (s, c) = self.sin_cos;
         Vector3::new(-s, c, 0.0)
     }
 

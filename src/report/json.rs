@@ -733,7 +733,7 @@ impl<'a> ForwardDoc<'a> {
             momentum_after: xyz(&p1),
             momentum_before: xyz(&p0),
             name,
-            normal_deg: units::normalize_deg(units::deg(collision.frame.normal_heading)),
+            normal_deg: units::normalize_deg(units::deg(collision.frame.normal_heading())),
             restitution: collision.restitution(),
             schema_version: SCHEMA_VERSION,
             theta: finite(s.theta()),

@@ -170,7 +170,7 @@ pub fn place(
     });
     Scene {
         vehicles,
-        normal_heading: frame.normal_heading,
+        normal_heading: frame.normal_heading(),
         received: [horizontal(&received[0]), horizontal(&received[1])],
         received_vertical: received[1].z,
     }

@@ -529,7 +529,7 @@ pub fn forward_in(name: &str, collision: &Collision, source: ImpulseSource, sys:
     let _ = writeln!(
         o,
         "Impulse on vehicle 2 ({how}), n at {:.2}°:",
-        units::normalize_deg(units::deg(collision.frame.normal_heading))
+        units::normalize_deg(units::deg(collision.frame.normal_heading()))
     );
     let _ = writeln!(
         o,
