@@ -1452,6 +1452,11 @@ fn search_from(
                 },
             }
         }
+        // A settled answer at a smooth interior minimum is certified by
+        // its Gauss–Newton model ([`smooth_minimum`]): no polish.
+        Local::LevenbergMarquardt if settled && smooth_minimum(cost, &u) => {
+            finish(cost, u, true, counters)
+        }
         // One Nelder–Mead polish with a small simplex certifies the LM
         // answer (a kink of the cost, a constraint switching on, where LM's
         // local model is wrong) and says whether the search converged.
@@ -1489,6 +1494,53 @@ fn search_from(
         })
         .collect();
     found
+}
+
+/// Whether the settled Levenberg–Marquardt answer `u` is a minimum that
+/// the Nelder–Mead polish cannot improve by [`CONVERGED_IMPROVEMENT`], by
+/// its Gauss–Newton model: every prediction affine in the inner block (one
+/// least-squares solve per outer point, no Gauss–Newton of its own that
+/// could end on another branch), no friction cone on the outer direction,
+/// no outer parameter on its bound, and at `u` no inner bound, row or
+/// energy balance holding with equality; so near `u` the inner solution is
+/// a smooth function of the outer parameters and so is χ² (variable
+/// projection, Golub & Pereyra 1973). There the projected Jacobian `J` at
+/// the inner optimum gives the exact gradient (Kaufman's form, [`Projected`])
+/// and the Gauss–Newton step `δ = (JᵀJ)⁻¹Jᵀr` the decrease its model
+/// promises, `rᵀJδ`; `J` must have full rank (the outer parameters
+/// determined), `δ` stay inside the box, and the promise be at most
+/// [`CONVERGED_IMPROVEMENT`]`·(1 + χ²)`. The polish exists for the other
+/// points: kinks where a constraint switches, bounds, flat valleys.
+fn smooth_minimum(cost: &OuterCost, u: &[f64]) -> bool {
+    let p = cost.problem;
+    if cost.nonlinear
+        || p.friction.is_some()
+        || p.rest_models.iter().any(Option::is_some)
+        || u.iter().any(|x| *x <= 1e-9 || *x >= 1.0 - 1e-9)
+    {
+        return false;
+    }
+    let projected = Projected::new(cost);
+    let Some((r, sol)) = projected.solve(u) else {
+        return false;
+    };
+    if sol.used_qp || sol.active.iter().any(|a| *a) || projected.constrained(u, &sol) {
+        return false;
+    }
+    let Ok(j) = projected.jacobian(&u.to_vec()) else {
+        return false;
+    };
+    let g = j.transpose() * &r;
+    let Some(normal) = (j.transpose() * &j).cholesky() else {
+        return false;
+    };
+    let step = normal.solve(&g);
+    let promised = g.dot(&step);
+    let inside = u
+        .iter()
+        .zip(step.iter())
+        .all(|(x, d)| (0.0..=1.0).contains(&(x - d)));
+    promised.is_finite() && inside && promised <= CONVERGED_IMPROVEMENT * (1.0 + r.norm_squared())
 }
 
 /// The global scan of `cost`'s problem: the grid over the scanned outer
@@ -1944,6 +1996,7 @@ fn levenberg_marquardt_run(
     }
     counters.local_runs += 1;
     counters.iterations += state.get_iter();
+
     let u = state.get_param().cloned()?;
     Some((u, exit.is_some_and(Exit::converged)))
 }
