@@ -168,3 +168,61 @@ fn physics_starts_find_the_grids_optimum() {
         check(&case, &format!("synthetic {k}"));
     }
 }
+
+/// The Gauss–Newton certificate of a smooth interior minimum
+/// (`Settings::certify_smooth_minima`) against the Nelder–Mead polish it
+/// replaces there: the polish finds nothing lower (by more than
+/// `CONVERGED_IMPROVEMENT`), both call the answer converged, and the
+/// certificate needs fewer inner solves; on Table 1 and on synthetic cases
+/// with one or both contact points removed (lines of action fitted: the
+/// full problem's predictions affine in the inner block).
+#[test]
+fn certified_minima_are_the_polished_ones() {
+    let s = Settings::default();
+    let polished = Settings {
+        certify_smooth_minima: false,
+        ..Settings::default()
+    };
+    let mut certified = 0;
+    let mut check = |case: &precrash::case::Case, what: &str| {
+        let p = Problem::from_case(case).unwrap();
+        let fast = outer::search(&p, &s);
+        let slow = outer::search(&p, &polished);
+        same_optimum(&p, &fast, &p, &slow, what);
+        let (a, b) = (fast.inner.chi2, slow.inner.chi2);
+        assert!(
+            a <= b + outer::CONVERGED_IMPROVEMENT * (1.0 + b),
+            "{what}: the polish lowered χ² from {a} to {b}"
+        );
+        assert_eq!(fast.converged, slow.converged, "{what}");
+        assert!(
+            fast.counters.evaluations <= slow.counters.evaluations,
+            "{what}: {} inner solves against the polish's {}",
+            fast.counters.evaluations,
+            slow.counters.evaluations
+        );
+        if fast.counters.evaluations < slow.counters.evaluations {
+            certified += 1;
+        }
+    };
+    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
+    check(&table1, "Table 1");
+    let mut g = SplitMix64::new(53);
+    for k in 0..6 {
+        let (mut case, _) = synthetic(
+            &mut g,
+            Setup {
+                noise: 0.05,
+                free_heading_1: k % 2 == 0,
+                impulse_sigma: (k % 3 != 2).then_some(100.0),
+            },
+        );
+        case.vehicles[0].body.contact = None;
+        if k >= 3 {
+            case.vehicles[1].body.contact = None;
+        }
+        check(&case, &format!("synthetic {k}"));
+    }
+    // The certificate is used, not only harmless: Table 1 and most cases.
+    assert!(certified >= 6, "certified {certified} of 7");
+}

@@ -1454,7 +1454,9 @@ fn search_from(
         }
         // A settled answer at a smooth interior minimum is certified by
         // its Gauss–Newton model ([`smooth_minimum`]): no polish.
-        Local::LevenbergMarquardt if settled && smooth_minimum(cost, &u) => {
+        Local::LevenbergMarquardt
+            if settled && settings.certify_smooth_minima && smooth_minimum(cost, &u) =>
+        {
             finish(cost, u, true, counters)
         }
         // One Nelder–Mead polish with a small simplex certifies the LM

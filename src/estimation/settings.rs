@@ -31,6 +31,11 @@ pub struct Settings {
     /// flat curved valley: 8 600 evaluations for Δχ² = 4·10⁻⁸ at a held
     /// point of Table 1's speed profile.
     pub polish_iterations_per_dim: u64,
+    /// Whether a settled Levenberg–Marquardt answer at a smooth interior
+    /// minimum is certified by its Gauss–Newton model instead of the
+    /// Nelder–Mead polish (default `true`; `docs/inverse.md`, "Outer
+    /// search"). `false` polishes every answer, as a check.
+    pub certify_smooth_minima: bool,
     /// Nelder–Mead refinement restarts from the best point (default 2; the
     /// product search polishes its Levenberg–Marquardt answer with one, and
     /// with rest poses only an answer that did not settle).
@@ -79,6 +84,7 @@ impl Default for Settings {
             rest_iterations_per_dim: 60,
             physics_starts: true,
             polish_iterations_per_dim: 100,
+            certify_smooth_minima: true,
             restarts: 2,
             lm_iterations: 50,
             reject_p_value: 1e-3,
