@@ -1222,8 +1222,8 @@ fn scan_cell(problem: &Problem, settings: &Settings) -> f64 {
 
 /// Starts of the outer search from the momentum balance, where the problem
 /// fits lines of action ([`Problem::translational`]): that twin, with only
-/// the headings outer, is searched (its own scan over the headings and
-/// local runs), and each of its distinct local minima within Δχ² = 25 of
+/// the headings outer, is searched (its own scan over the headings, local
+/// runs from the scan's grid-local minima, [`grid_minima`]), and each of its distinct local minima within Δχ² = 25 of
 /// its best gives the headings and the impulse direction of one start, in
 /// order of their χ². The closed forms (both speeds from the 2×2
 /// momentum balance; with a heading unknown the two roots of the |S|
@@ -1264,7 +1264,7 @@ fn twin_starts(
     let ends: Vec<(Vec<f64>, InnerSolution)> = if twin.outer.is_empty() {
         vec![(Vec::new(), tcost.inner_for(&[]))]
     } else {
-        let (starts, cell) = scan(tcost, settings);
+        let (starts, cell) = scan_with(tcost, settings, true);
         let (_, minima) = local_runs(
             tcost,
             settings,
@@ -1550,6 +1550,15 @@ fn smooth_minimum(cost: &OuterCost, u: &[f64]) -> bool {
 /// and the best cells at Chebyshev distance ≥ 2 from each other taken as
 /// starts (`Settings::starts`, unit coordinates); with the cell width.
 fn scan(cost: &OuterCost, settings: &Settings) -> (Vec<Vec<f64>>, f64) {
+    scan_with(cost, settings, false)
+}
+
+/// [`scan`]; with `minima_only` the starts are only cells that are local
+/// minima of the grid (no neighbour at Chebyshev distance 1 lower, ties
+/// broken by grid index): one start per valley the grid resolves, where
+/// [`scan`] takes the best cells two apart, several of them on the slopes
+/// of one valley.
+fn scan_with(cost: &OuterCost, settings: &Settings, minima_only: bool) -> (Vec<Vec<f64>>, f64) {
     let problem = cost.problem;
     let nominal = cost.to_unit(
         &problem
@@ -1581,6 +1590,14 @@ fn scan(cost: &OuterCost, settings: &Settings) -> (Vec<Vec<f64>>, f64) {
     cost.screening.set(false);
     // A screened Gauss–Newton solution is no warm start for an exact one.
     cost.last.borrow_mut().take();
+    if minima_only {
+        let keep = grid_minima(&table, d, n);
+        table = table
+            .into_iter()
+            .zip(keep)
+            .filter_map(|(cell, k)| k.then_some(cell))
+            .collect();
+    }
     // Stable order: cost, then grid index, so ties never depend on anything else.
     table.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
 
@@ -1606,6 +1623,34 @@ fn scan(cost: &OuterCost, settings: &Settings) -> (Vec<Vec<f64>>, f64) {
     let starts: Vec<Vec<f64>> = starts.iter().map(|s| centre(s)).collect();
 
     (starts, cell)
+}
+
+/// Which cells of a grid `table` (cost and index of every cell of the
+/// `n`-point grid in `d` dimensions, in [`grid`]'s order) are local minima:
+/// no neighbour at Chebyshev distance 1 comes first in the order cost, then
+/// grid index (so a flat stretch has one minimum, its first cell).
+fn grid_minima(table: &[(f64, Vec<usize>)], d: usize, n: usize) -> Vec<bool> {
+    let linear = |idx: &[usize]| idx.iter().rev().fold(0, |k, &i| k * n + i);
+    let first = |a: &(f64, Vec<usize>), b: &(f64, Vec<usize>)| {
+        a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)).is_lt()
+    };
+    let offsets = grid(d, 3);
+    table
+        .iter()
+        .map(|cell| {
+            offsets.iter().all(|off| {
+                let mut nb = cell.1.clone();
+                for (x, o) in nb.iter_mut().zip(off) {
+                    match (*x + o).checked_sub(1) {
+                        Some(v) if v < n => *x = v,
+                        // Beyond the grid's edge: no neighbour there.
+                        _ => return true,
+                    }
+                }
+                nb == cell.1 || !first(&table[linear(&nb)], cell)
+            })
+        })
+        .collect()
 }
 
 /// The search where nothing is outer and the inner block holds scene
@@ -2148,4 +2193,50 @@ fn finish_with(
 
 fn clamp_unit(u: &[f64]) -> Vec<f64> {
     u.iter().map(|u| u.clamp(0.0, 1.0)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{grid, grid_minima};
+
+    /// The cells of `grid(d, n)` with costs `f`, and the indices of those
+    /// [`grid_minima`] keeps.
+    fn minima(d: usize, n: usize, f: impl Fn(&[usize]) -> f64) -> Vec<Vec<usize>> {
+        let table: Vec<(f64, Vec<usize>)> =
+            grid(d, n).into_iter().map(|idx| (f(&idx), idx)).collect();
+        let keep = grid_minima(&table, d, n);
+        table
+            .into_iter()
+            .zip(keep)
+            .filter_map(|((_, idx), k)| k.then_some(idx))
+            .collect()
+    }
+
+    #[test]
+    fn one_dimension_two_valleys_an_edge_and_a_flat_stretch() {
+        // Valleys at 2 and 9, the edge cell 12 falling off the grid, and a
+        // flat stretch 5..=6 whose first cell is not a minimum (4 is lower).
+        let c = [
+            5.0, 3.0, 1.0, 2.0, 2.5, 2.6, 2.6, 4.0, 3.0, 0.5, 0.9, 0.8, 0.7,
+        ];
+        assert_eq!(minima(1, 13, |i| c[i[0]]), vec![vec![2], vec![9], vec![12]]);
+        // Equal costs: the first cell of the tie alone.
+        assert_eq!(minima(1, 4, |_| 1.0), vec![vec![0]]);
+    }
+
+    #[test]
+    fn two_dimensions_diagonal_neighbours_count() {
+        // Two bowls, at (1, 1) and (4, 3).
+        let f = |i: &[usize]| {
+            let (x, y) = (i[0] as f64, i[1] as f64);
+            let a = (x - 1.0).powi(2) + (y - 1.0).powi(2);
+            let b = 0.5 + (x - 4.0).powi(2) + (y - 3.0).powi(2);
+            a.min(b)
+        };
+        assert_eq!(minima(2, 6, f), vec![vec![1, 1], vec![4, 3]]);
+        // The centre lies below its four axis neighbours but above its
+        // diagonal neighbour (2, 2): that corner is the one minimum.
+        let c = [[3.0, 2.0, 3.0], [2.0, 1.0, 2.0], [3.0, 2.0, 0.5]];
+        assert_eq!(minima(2, 3, |i| c[i[0]][i[1]]), vec![vec![2, 2]]);
+    }
 }
