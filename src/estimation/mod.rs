@@ -28,6 +28,7 @@ pub(crate) mod evidence;
 pub(crate) mod inner;
 pub(crate) mod lm;
 pub(crate) mod model;
+pub(crate) mod momentum;
 pub(crate) mod montecarlo;
 pub(crate) mod outer;
 pub(crate) mod params;

@@ -30,6 +30,7 @@ use nalgebra::{DMatrix, DVector};
 use super::evidence::{InnerMaps, Inversions, StartRow};
 use super::inner::{self, InnerSolution};
 use super::lm::{Exit, LevenbergMarquardt, LmSettings};
+use super::momentum;
 use super::problem::{ConstraintKind, InnerConstraint, ParamKind, Problem, State};
 use super::settings::Settings;
 
@@ -1261,8 +1262,30 @@ fn twin_starts(
     counters: &mut Counters,
 ) -> Option<Vec<Vec<f64>>> {
     let problem = cost.problem;
+    // The closed form where it applies ([`momentum::one_heading_roots`]):
+    // every exact solution of the balance is a start, whatever its χ² in
+    // the rows it leaves to the fit (at most four, each one cheap run).
+    let roots = momentum::one_heading_roots(twin);
+    let exact = roots.is_some();
     let ends: Vec<(Vec<f64>, InnerSolution)> = if twin.outer.is_empty() {
         vec![(Vec::new(), tcost.inner_for(&[]))]
+    } else if let Some(roots) = roots {
+        roots
+            .iter()
+            .map(|s| {
+                let (outer, q) = twin.values(s);
+                let sol = InnerSolution {
+                    q: DVector::from_vec(q),
+                    chi2: twin.residuals(s).norm_squared(),
+                    active: vec![false; twin.inner.len()],
+                    active_constraints: Vec::new(),
+                    used_qp: false,
+                    ok: true,
+                    failure: None,
+                };
+                (outer, sol)
+            })
+            .collect()
     } else {
         let (starts, cell) = scan_with(tcost, settings, true);
         let (_, minima) = local_runs(
@@ -1316,7 +1339,7 @@ fn twin_starts(
     }
     let mut starts: Vec<Vec<f64>> = Vec::new();
     for (outer, sol) in &ends {
-        if sol.chi2 > best + 25.0 {
+        if sol.chi2 > best + 25.0 && !exact {
             break;
         }
         let state = twin.state(outer, sol.q.as_slice());
