@@ -109,7 +109,12 @@ pub(crate) fn one_heading_roots(twin: &Problem) -> Option<Vec<State>> {
         let pairs: Vec<(f64, f64)> = match frame_i {
             VelocityFrame::Ground => {
                 let c = b_i - moved;
-                vec![(c.x.hypot(c.y), c.y.atan2(c.x))]
+                // A given speed keeps its value; the heading is c's.
+                let v_i = match speed(i) {
+                    None => base.speeds[i],
+                    Some(_) => c.x.hypot(c.y),
+                };
+                vec![(v_i, c.y.atan2(c.x))]
             }
             VelocityFrame::Body => {
                 let w = -moved;
