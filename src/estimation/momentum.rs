@@ -49,7 +49,8 @@ pub(crate) fn one_heading_roots(twin: &Problem) -> Option<Vec<State>> {
         .inner
         .iter()
         .all(|q| matches!(q.kind, ParamKind::Speed(_) | ParamKind::Impulse(_)));
-    if !only_translation || !twin.cartesian {
+    // A held direction (a θ profile's rows) is not the balance solved here.
+    if !only_translation || !twin.cartesian || twin.held_azimuth.is_some() {
         return None;
     }
     let velocity = |k: usize| -> Option<(VelocityFrame, Vector3<f64>)> {
