@@ -20,6 +20,11 @@ pub mod model {
     pub use crate::estimation::model::*;
 }
 
+/// Closed forms of the momentum balance (starts of the search).
+pub mod momentum {
+    pub use crate::estimation::momentum::*;
+}
+
 /// Monte Carlo refits.
 pub mod montecarlo {
     pub use crate::estimation::montecarlo::*;

@@ -226,3 +226,61 @@ fn certified_minima_are_the_polished_ones() {
     // The certificate is used, not only harmless: Table 1 and most cases.
     assert!(certified >= 6, "certified {certified} of 7");
 }
+
+/// Round trip of the closed form with one heading unknown
+/// (`docs/inverse.md`, "Closed form with one heading unknown"): collisions
+/// computed forward with random impact laws (`common::synthetic`), written
+/// without noise with vehicle 1's heading unknown, |S| measured (σ 1 mN·s) and one or
+/// both contact points removed; one root of `momentum::one_heading_roots`
+/// is the true pre-impact state, and the search started from the roots
+/// returns it.
+#[test]
+fn the_closed_form_recovers_forward_collisions() {
+    use precrash::internals::momentum::one_heading_roots;
+    let s = Settings::default();
+    let mut g = SplitMix64::new(61);
+    for k in 0..8 {
+        let (mut case, truth) = synthetic(
+            &mut g,
+            Setup {
+                noise: 0.0,
+                free_heading_1: true,
+                // The writer draws |S|'s noise from its σ: 1 mN·s.
+                impulse_sigma: Some(1e-3),
+            },
+        );
+        case.vehicles[0].body.contact = None;
+        if k % 2 == 1 {
+            case.vehicles[1].body.contact = None;
+        }
+        let p = Problem::from_case(&case).unwrap();
+        let twin = p.translational().expect("lines fitted: a twin");
+        let roots = one_heading_roots(&twin).expect("the closed form applies");
+        let speeds = truth.before.map(|m| m.velocity.norm());
+        let heading = truth.before[0].heading;
+        let hit = roots.iter().any(|r| {
+            // |S|'s 1 mN·s of noise moves the root by ~1e-6 m/s and ~1e-5°.
+            (0..2).all(|i| (r.speeds[i] - speeds[i]).abs() <= 1e-5 * (1.0 + speeds[i]))
+                && (precrash::units::normalize_deg((r.headings[0] - heading).to_degrees())).abs()
+                    <= 1e-4
+        });
+        assert!(
+            hit,
+            "case {k}: truth {speeds:?} at {}°, roots {:?}",
+            heading.to_degrees(),
+            roots
+                .iter()
+                .map(|r| (r.speeds, r.headings[0].to_degrees()))
+                .collect::<Vec<_>>()
+        );
+        let found = outer::search(&p, &s);
+        let st = p.state(&found.outer, found.inner.q.as_slice());
+        assert!(found.converged, "case {k}");
+        for (i, (got, want)) in st.speeds.iter().zip(speeds).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-3,
+                "case {k}: speed {i} {got} against the truth {want}"
+            );
+        }
+    }
+}

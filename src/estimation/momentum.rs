@@ -37,7 +37,7 @@ use super::problem::{Observable, ParamKind, Problem, State};
 /// Each state has the heading inside its window (modulo 360°) and the
 /// speeds inside their bounds; `None` where the structure does not match
 /// or no root is admissible.
-pub(crate) fn one_heading_roots(twin: &Problem) -> Option<Vec<State>> {
+pub fn one_heading_roots(twin: &Problem) -> Option<Vec<State>> {
     let [heading] = twin.outer.as_slice() else {
         return None;
     };
