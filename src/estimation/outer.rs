@@ -1578,7 +1578,8 @@ fn scan(cost: &OuterCost, settings: &Settings) -> (Vec<Vec<f64>>, f64) {
 
 /// [`scan`]; with `minima_only` the starts are only cells that are local
 /// minima of the grid (no neighbour at Chebyshev distance 1 lower, ties
-/// broken by grid index): one start per valley the grid resolves, where
+/// broken by the cells' index vectors, compared lexicographically as the
+/// ranking below does): one start per valley the grid resolves, where
 /// [`scan`] takes the best cells two apart, several of them on the slopes
 /// of one valley.
 fn scan_with(cost: &OuterCost, settings: &Settings, minima_only: bool) -> (Vec<Vec<f64>>, f64) {
@@ -1621,7 +1622,7 @@ fn scan_with(cost: &OuterCost, settings: &Settings, minima_only: bool) -> (Vec<V
             .filter_map(|(cell, k)| k.then_some(cell))
             .collect();
     }
-    // Stable order: cost, then grid index, so ties never depend on anything else.
+    // Stable order: cost, then index vector, so ties never depend on anything else.
     table.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
 
     // 2. Distinct starts: Chebyshev distance ≥ 2 cells from every start taken.
@@ -1651,7 +1652,13 @@ fn scan_with(cost: &OuterCost, settings: &Settings, minima_only: bool) -> (Vec<V
 /// Which cells of a grid `table` (cost and index of every cell of the
 /// `n`-point grid in `d` dimensions, in [`grid`]'s order) are local minima:
 /// no neighbour at Chebyshev distance 1 comes first in the order cost, then
-/// grid index (so a flat stretch has one minimum, its first cell).
+/// index vector (lexicographic, as [`scan`] ranks: a total order, so a flat
+/// stretch has one minimum, its first cell, and every grid has one). Two
+/// valleys inside one cell look like one: with a 179° heading window the
+/// twin's 13 cells are 27.5° wide, and a review found a twin whose two
+/// |S| roots shared a cell and lost its best minimum (the full problem's
+/// run still reached it; where |S| and both velocities are measured the
+/// closed form, `momentum`, replaces this scan).
 fn grid_minima(table: &[(f64, Vec<usize>)], d: usize, n: usize) -> Vec<bool> {
     let linear = |idx: &[usize]| idx.iter().rev().fold(0, |k, &i| k * n + i);
     let first = |a: &(f64, Vec<usize>), b: &(f64, Vec<usize>)| {
