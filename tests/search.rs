@@ -121,6 +121,32 @@ fn the_cartesian_form_finds_the_angular_optimum() {
     }
 }
 
+/// Table 1 and six synthetic cases (noise `noise`, seed `seed`) with
+/// vehicle 1's contact point removed, vehicle 2's too in the last three,
+/// vehicle 1's heading unknown in every other one and |S| measured in two
+/// of three: the problems whose lines of action are fitted.
+fn line_of_action_cases(seed: u64, noise: f64) -> Vec<(precrash::case::Case, String)> {
+    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
+    let mut cases = vec![(table1, "Table 1".to_string())];
+    let mut g = SplitMix64::new(seed);
+    for k in 0..6 {
+        let (mut case, _) = synthetic(
+            &mut g,
+            Setup {
+                noise,
+                free_heading_1: k % 2 == 0,
+                impulse_sigma: (k % 3 != 2).then_some(100.0),
+            },
+        );
+        case.vehicles[0].body.contact = None;
+        if k >= 3 {
+            case.vehicles[1].body.contact = None;
+        }
+        cases.push((case, format!("synthetic {k}")));
+    }
+    cases
+}
+
 /// Where lines of action are fitted the search starts from the minima of
 /// the translational twin (`docs/inverse.md`, "Starts from the momentum
 /// balance"); the grid it replaces, run on its own
@@ -149,23 +175,8 @@ fn physics_starts_find_the_grids_optimum() {
             slow.counters.evaluations
         );
     };
-    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
-    check(&table1, "Table 1");
-    let mut g = SplitMix64::new(47);
-    for k in 0..6 {
-        let (mut case, _) = synthetic(
-            &mut g,
-            Setup {
-                noise: 0.02,
-                free_heading_1: k % 2 == 0,
-                impulse_sigma: (k % 3 != 2).then_some(100.0),
-            },
-        );
-        case.vehicles[0].body.contact = None;
-        if k >= 3 {
-            case.vehicles[1].body.contact = None;
-        }
-        check(&case, &format!("synthetic {k}"));
+    for (case, what) in line_of_action_cases(47, 0.02) {
+        check(&case, &what);
     }
 }
 
@@ -205,23 +216,8 @@ fn certified_minima_are_the_polished_ones() {
             certified += 1;
         }
     };
-    let table1 = precrash::case::read(std::path::Path::new("cases/seed-table1.toml")).unwrap();
-    check(&table1, "Table 1");
-    let mut g = SplitMix64::new(53);
-    for k in 0..6 {
-        let (mut case, _) = synthetic(
-            &mut g,
-            Setup {
-                noise: 0.05,
-                free_heading_1: k % 2 == 0,
-                impulse_sigma: (k % 3 != 2).then_some(100.0),
-            },
-        );
-        case.vehicles[0].body.contact = None;
-        if k >= 3 {
-            case.vehicles[1].body.contact = None;
-        }
-        check(&case, &format!("synthetic {k}"));
+    for (case, what) in line_of_action_cases(53, 0.05) {
+        check(&case, &what);
     }
     // The certificate is used, not only harmless: Table 1 and most cases.
     assert!(certified >= 6, "certified {certified} of 7");

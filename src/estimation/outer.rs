@@ -2103,23 +2103,11 @@ fn polish(
     settings: &Settings,
     counters: Counters,
 ) -> Search {
-    polish_to(cost, u, c, steps, settings, counters, LOCAL_SD)
+    polish_capped(cost, u, c, steps, settings, counters, LOCAL_SD, None)
 }
 
-/// [`polish`] with Nelder–Mead's stopping fraction `sd` ([`local_to`]).
-fn polish_to(
-    cost: &OuterCost,
-    u: Vec<f64>,
-    c: f64,
-    steps: &[f64],
-    settings: &Settings,
-    counters: Counters,
-    sd: f64,
-) -> Search {
-    polish_capped(cost, u, c, steps, settings, counters, sd, None)
-}
-
-/// [`polish_to`] whose runs are capped at `settings.iterations_per_dim`
+/// [`polish`] with Nelder–Mead's stopping fraction `sd` ([`local_to`]),
+/// whose runs are capped at `settings.iterations_per_dim`
 /// where the search's own budget is `full` per dimension
 /// (`Settings::polish_iterations_per_dim` against the local runs'): a run
 /// that reaches the cap is converged only where its improvement, scaled by
