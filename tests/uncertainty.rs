@@ -161,6 +161,56 @@ fn monte_carlo_is_reproducible_across_thread_counts() {
     assert_ne!(format!("{:?}", a.samples), format!("{:?}", other.samples));
 }
 
+/// The profiles (each target's, each side's walk) and the not-identifiable
+/// ranges run in parallel: the same curves, intervals and statuses with one
+/// thread or two, on cases of each kind (Table 1's angular fit, scene
+/// evidence with nothing outer, a mass prior outer, a bound-limited and a
+/// not-identifiable fuzz case whose ranges run).
+#[test]
+fn profiles_are_reproducible_across_thread_counts() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for file in [
+        "cases/seed-table1.toml",
+        "cases/evidence-runout.toml",
+        "cases/us-units-sae.toml",
+        "tests/data/fuzz/restitution-pushed-to-1.toml",
+        "tests/data/fuzz/two-minima.toml",
+    ] {
+        let case = precrash::case::read(&std::path::Path::new(root).join(file)).unwrap();
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let u = Uncertainty {
+                    profiles: true,
+                    monte_carlo: None,
+                    progress: None,
+                };
+                reconstruct_with(&case, &Settings::default(), &u).unwrap()
+            })
+        };
+        let (a, b) = (run(1), run(2));
+        assert!(!a.profiles.is_empty(), "{file}: no profile ran");
+        assert_eq!(a.status, b.status, "{file}");
+        assert_eq!(a.status_detail, b.status_detail, "{file}");
+        // Debug text compares NaN (an undefined restitution) equal to itself.
+        assert_eq!(
+            format!("{:?}", a.profiles),
+            format!("{:?}", b.profiles),
+            "{file}"
+        );
+        for i in 0..2 {
+            assert_eq!(
+                format!("{:?}", a.vehicles[i].speed),
+                format!("{:?}", b.vehicles[i].speed),
+                "{file}"
+            );
+        }
+    }
+}
+
 /// A speed bound inside the linear interval: the profile interval stops at
 /// the bound and says so.
 #[test]

@@ -55,6 +55,7 @@ pub use sensitivity::{SensitivityRow, SensitivityTable};
 pub use settings::Settings;
 
 use crate::case::{Case, CaseError};
+use rayon::prelude::*;
 
 /// Reconstructs the pre-impact state of `case`, with linearised intervals.
 ///
@@ -139,48 +140,64 @@ fn partial_ranges(
             ..search.clone()
         }))
         .collect();
+    // Each speed's range is independent of the other's: computed in
+    // parallel (rayon), collected in the speeds' order.
+    let speeds: Vec<(usize, &problem::Param)> = problem
+        .inner
+        .iter()
+        .filter(|p| p.scan)
+        .filter_map(|p| match p.kind {
+            problem::ParamKind::Speed(i) => Some((i, p)),
+            _ => None,
+        })
+        .collect();
+    let ranges: Vec<(Option<result::Interval>, Vec<profile::Profile>)> = speeds
+        .par_iter()
+        .map(|(_, p)| {
+            let mut hull: Option<result::Interval> = None;
+            let mut profiles = Vec::new();
+            for (k, point) in points.iter().enumerate() {
+                // A second solution whose speed the range already holds adds
+                // nothing: the profile at that speed is at most its χ².
+                let v = problem
+                    .state(&point.outer, point.inner.q.as_slice())
+                    .get(p.kind);
+                if k > 0 && hull.is_some_and(|h| h.lo <= v && v <= h.hi) {
+                    continue;
+                }
+                let Some(prof) =
+                    profile::range(problem, point, profile::Target::Param(p.kind), settings)
+                else {
+                    continue;
+                };
+                if let Some((lo, hi)) = prof.interval {
+                    hull = Some(match hull {
+                        None => result::Interval {
+                            lo,
+                            hi,
+                            method: result::CiMethod::Profile,
+                            open: prof.open,
+                            through_infinity: false,
+                        },
+                        Some(h) => result::Interval {
+                            lo: h.lo.min(lo),
+                            hi: h.hi.max(hi),
+                            open: (
+                                if lo < h.lo { prof.open.0 } else { h.open.0 },
+                                if hi > h.hi { prof.open.1 } else { h.open.1 },
+                            ),
+                            ..h
+                        },
+                    });
+                }
+                profiles.push(prof);
+            }
+            (hull, profiles)
+        })
+        .collect();
     let mut words = Vec::new();
-    for p in problem.inner.iter().filter(|p| p.scan) {
-        let problem::ParamKind::Speed(i) = p.kind else {
-            continue;
-        };
-        let mut hull: Option<result::Interval> = None;
-        for (k, point) in points.iter().enumerate() {
-            // A second solution whose speed the range already holds adds
-            // nothing: the profile at that speed is at most its χ².
-            let v = problem
-                .state(&point.outer, point.inner.q.as_slice())
-                .get(p.kind);
-            if k > 0 && hull.is_some_and(|h| h.lo <= v && v <= h.hi) {
-                continue;
-            }
-            let Some(prof) =
-                profile::range(problem, point, profile::Target::Param(p.kind), settings)
-            else {
-                continue;
-            };
-            if let Some((lo, hi)) = prof.interval {
-                hull = Some(match hull {
-                    None => result::Interval {
-                        lo,
-                        hi,
-                        method: result::CiMethod::Profile,
-                        open: prof.open,
-                        through_infinity: false,
-                    },
-                    Some(h) => result::Interval {
-                        lo: h.lo.min(lo),
-                        hi: h.hi.max(hi),
-                        open: (
-                            if lo < h.lo { prof.open.0 } else { h.open.0 },
-                            if hi > h.hi { prof.open.1 } else { h.open.1 },
-                        ),
-                        ..h
-                    },
-                });
-            }
-            r.profiles.push(prof);
-        }
+    for ((i, p), (hull, profiles)) in speeds.into_iter().zip(ranges) {
+        r.profiles.extend(profiles);
         let Some(iv) = hull else { continue };
         let e = &mut r.vehicles[i].speed;
         e.sigma = None;
@@ -286,8 +303,15 @@ fn analyse(
             targets.push((profile::Target::Theta, r.azimuth.sigma));
         }
         let mut open_speeds: Vec<(usize, result::Interval)> = Vec::new();
-        for (t, sigma) in targets {
-            if let Some(p) = profile::profile(problem, search, t, sigma, settings) {
+        // The targets' profiles are independent: computed in parallel
+        // (rayon), collected in the targets' order, so the answer is the
+        // same whatever the thread count.
+        let profiles: Vec<Option<profile::Profile>> = targets
+            .par_iter()
+            .map(|(t, sigma)| profile::profile(problem, search, *t, *sigma, settings))
+            .collect();
+        for ((t, _), computed) in targets.into_iter().zip(profiles) {
+            if let Some(p) = computed {
                 if let Some((lo, hi)) = p.interval {
                     let iv = result::Interval {
                         lo,

@@ -255,9 +255,11 @@ fn profile_with(
                 .map(|(o, sol)| problem.state(o, sol.q.as_slice())),
         )
         .collect();
-    let mut curve = vec![(v0, 0.0)];
-    let mut ends = [(v0, false), (v0, false)];
-    for (side, dir) in [(0usize, -1.0f64), (1, 1.0)] {
+    // The two sides are independent walks from the optimum: run side by
+    // side (rayon), each deterministic, so the profile is the same whatever
+    // the thread count.
+    let walk = |dir: f64| -> (Vec<(f64, f64)>, (f64, bool)) {
+        let mut curve = Vec::new();
         let mut last_inside = v0;
         let mut crossed = None;
         // Continuation: each point is refitted from the last one inside,
@@ -310,7 +312,7 @@ fn profile_with(
                 break;
             }
         }
-        ends[side] = match crossed {
+        let end = match crossed {
             Some(out) => {
                 let (a, b) = if out < last_inside {
                     (out, last_inside)
@@ -339,9 +341,13 @@ fn profile_with(
             }
             None => (last_inside, true),
         };
-    }
+        (curve, end)
+    };
+    let ((lower, lo), (upper, hi)) = rayon::join(|| walk(-1.0), || walk(1.0));
+    let mut curve = vec![(v0, 0.0)];
+    curve.extend(lower);
+    curve.extend(upper);
     curve.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (lo, hi) = (ends[0], ends[1]);
     let to_theta = |phi: f64| phi.cos() / phi.sin();
     Some(match target {
         Target::Param(_) => Profile {
