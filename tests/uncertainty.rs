@@ -122,26 +122,30 @@ fn seed_table1_monte_carlo_brackets_the_truth() {
     assert!(rho > 0.5, "both speeds move with |S|: correlation {rho}");
 }
 
+/// `case` reconstructed with `u` on a rayon pool of `threads` threads.
+fn reconstruct_on(
+    threads: usize,
+    case: &precrash::case::Case,
+    u: &Uncertainty,
+) -> precrash::estimation::Reconstruction {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| reconstruct_with(case, &Settings::default(), u).unwrap())
+}
+
 /// Same seed, same samples, with one thread or two.
 #[test]
 fn monte_carlo_is_reproducible_across_thread_counts() {
     let case = precrash::case::read(std::path::Path::new(SEED_CASE)).unwrap();
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let u = Uncertainty {
-                profiles: false,
-                monte_carlo: Some((300, 42)),
-                progress: None,
-            };
-            reconstruct_with(&case, &Settings::default(), &u)
-                .unwrap()
-                .monte_carlo
-                .unwrap()
-        })
+        let u = Uncertainty {
+            profiles: false,
+            monte_carlo: Some((300, 42)),
+            progress: None,
+        };
+        reconstruct_on(threads, &case, &u).monte_carlo.unwrap()
     };
     let (a, b) = (run(1), run(2));
     // Debug text compares NaN (an undefined restitution) equal to itself.
@@ -177,20 +181,12 @@ fn profiles_are_reproducible_across_thread_counts() {
         "tests/data/fuzz/two-minima.toml",
     ] {
         let case = precrash::case::read(&std::path::Path::new(root).join(file)).unwrap();
-        let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                let u = Uncertainty {
-                    profiles: true,
-                    monte_carlo: None,
-                    progress: None,
-                };
-                reconstruct_with(&case, &Settings::default(), &u).unwrap()
-            })
+        let u = Uncertainty {
+            profiles: true,
+            monte_carlo: None,
+            progress: None,
         };
+        let run = |threads: usize| reconstruct_on(threads, &case, &u);
         let (a, b) = (run(1), run(2));
         assert!(!a.profiles.is_empty(), "{file}: no profile ran");
         assert_eq!(a.status, b.status, "{file}");
